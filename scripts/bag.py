@@ -15,10 +15,10 @@ import sys
 from pathlib import Path
 
 try:
-    from mfi_sim import bags
+    from mfi_common import bags
 except ImportError:  # running from a source checkout without the built workspace
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'ros2_ws' / 'src' / 'mfi_sim'))
-    from mfi_sim import bags
+    from mfi_common import bags
 
 #: Exit status for a bag that cannot be read or a bad request (like a usage error).
 EXIT_ERROR = 2

@@ -6,7 +6,7 @@ Usage: ``python scripts/bench_graph.py [--wingbeats 3000] [--repeats 1] [--out D
 Measures, in one run of this script:
 
 (a) graph: the full multi-process graph (plant, three sensors, excitation node, recorder; lockstep)
-    started through mfi_sim.launcher from the scenario (default scenarios/open_loop.yaml);
+    started through mfi_bringup.launcher from the scenario (default scenarios/open_loop.yaml);
 (b) bare: a bare message chain of the same topology doing no work: six processes with the same
     node names, topics, message types and sizes, QoS profiles, executor (runner.make_executor and
     spin_nodes), use_sim_time and /clock, start-up barrier and hello; the "plant" publishes
@@ -66,6 +66,11 @@ def _bare_classes():
     from rclpy.parameter import Parameter
     from rosgraph_msgs.msg import Clock as ClockMsg
 
+    from mfi_common import bags, topics
+    from mfi_common.ros import conversions as conv
+    from mfi_common.ros import qos
+    from mfi_common.ros.barrier import ReadyBarrier, ReadyReporter, steady_clock
+    from mfi_common.ros.runner import make_executor, spin_nodes  # noqa: F401 (re-exported)
     from mfi_msgs.msg import (
         CompassReading,
         HalteresReading,
@@ -75,12 +80,7 @@ def _bare_classes():
         ThoraxWingbeat,
         TruthState,
     )
-    from mfi_sim import bags
     from mfi_sim.params import NumericsParams
-    from mfi_sim.ros import conversions as conv
-    from mfi_sim.ros import qos, topics
-    from mfi_sim.ros.barrier import ReadyBarrier, ReadyReporter, steady_clock
-    from mfi_sim.ros.runner import make_executor, spin_nodes  # noqa: F401 (re-exported)
 
     n = NumericsParams().steps_per_wingbeat
     sensor_types = {topics.OCELLI: OcelliReading, topics.COMPASS: CompassReading,
@@ -224,7 +224,7 @@ def _bare_classes():
         def __init__(self) -> None:
             import importlib
 
-            from mfi_sim.recorder_node import DEFAULT_TOPICS, recording_qos, stream_qos
+            from mfi_bringup.recorder_node import DEFAULT_TOPICS, recording_qos, stream_qos
 
             def get_message(name: str):
                 pkg, _, cls = name.split('/')
@@ -246,7 +246,7 @@ def _bare_classes():
 def bare_main(roles: list[str], num_wingbeats: int) -> int:
     """Run the bare nodes `roles` in this process (one executor); return the plant's status."""
     BarePlant, BareSensor, BareExcitation, BareRecorder = _bare_classes()
-    from mfi_sim.ros.runner import run_nodes
+    from mfi_common.ros.runner import run_nodes
 
     builders = {'plant': lambda: BarePlant(num_wingbeats), 'excitation': BareExcitation,
                 'recorder': BareRecorder}
@@ -316,8 +316,8 @@ def _steady_speed(text: str, where: Path) -> float:
 
 def run_graph(scenario: Path, num_wingbeats: int, run_dir: Path, composed: bool = False) -> float:
     """Run the real graph through the launcher; return the plant's steady speed [wb/s]."""
-    from mfi_sim.launcher import load_config
-    from mfi_sim.launcher import run as launch
+    from mfi_bringup.launcher import load_config
+    from mfi_bringup.launcher import run as launch
 
     config = load_config(scenario)
     config.setdefault('run', {}).update(

@@ -4,7 +4,7 @@
     scripts/fly.py scenarios/yaw_90.yaml [--out runs/yaw_90] [--model MODEL.yaml]
                    [--set nodes.controller.parameters.large_angle=none]
 
-Runs the graph with mfi_sim.launcher (plant, sensors, controller, recorder), then reads the
+Runs the graph with mfi_bringup.launcher (plant, sensors, controller, recorder), then reads the
 bag with mfi_control.maneuver_report: settling time (5% band), overshoot, peak thorax input,
 +-10 uNm and
 continuity checks, the Fig. 9/10 PNG. The scenario's ``maneuver.axis`` names the stepped axis
@@ -20,8 +20,8 @@ import sys
 import time
 from pathlib import Path
 
+from mfi_bringup import launcher
 from mfi_control.maneuver_report import report_run
-from mfi_sim import launcher
 
 CONTROLLER = 'controller'
 

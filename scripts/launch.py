@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from mfi_sim.launcher import LaunchResult, apply_overrides, load_config, run
+from mfi_bringup.launcher import LaunchResult, apply_overrides, load_config, run
 
 
 def launch(scenario: str | Path, run_dir: str | Path | None = None,

@@ -27,9 +27,9 @@ for _pkg in ('mfi_sensors', 'mfi_sim'):
     if _p not in sys.path:
         sys.path.insert(0, _p)
 
+from mfi_common.rotation import euler_from_matrix, matrix_from_euler  # noqa: E402
 from mfi_sensors.suite import SensorSuite, SensorSuiteConfig  # noqa: E402
 from mfi_sensors.synthetic import flapping_maneuver  # noqa: E402
-from mfi_sim.rotation import euler_from_matrix, matrix_from_euler  # noqa: E402
 
 # Initial attitude of the open-loop plant run [rad]: a small tilt so roll and pitch move.
 PLANT_INITIAL_EULER_RAD = (np.deg2rad(5.0), np.deg2rad(-3.0), 0.0)

@@ -16,7 +16,7 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-#: The sensor topics every wingbeat carries (relative names, as in mfi_sim.ros.topics).
+#: The sensor topics every wingbeat carries (relative names, as in mfi_common.topics).
 SENSOR_TOPICS = ('mfi/sensors/ocelli', 'mfi/sensors/compass', 'mfi/sensors/halteres')
 #: Nominal wingbeat frequency [Hz] (paper Sec. IV) when no command gives one.
 NOMINAL_FREQUENCY_HZ = 150.0

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mfi_common import bags
 from mfi_control.bag_dataset import BagDatasetError, load_bag
 from mfi_control.errors import IndexGapError, InsufficientDataError
-from mfi_sim import bags
 
 pytestmark = pytest.mark.core
 

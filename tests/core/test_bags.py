@@ -1,4 +1,4 @@
-"""mfi_sim.bags without ROS: segmented writing (late topics, SIGKILL-like abandonment), reading,
+"""mfi_common.bags without ROS: segmented writing (late topics, SIGKILL-like abandonment), reading,
 summary and export, checked against the values written."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import shutil
 import numpy as np
 import pytest
 
-from mfi_sim import bags
+from mfi_common import bags
 
 pytestmark = pytest.mark.core
 

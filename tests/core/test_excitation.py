@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mfi_control.errors import ConfigError
+from mfi_control.errors import ControlConfigError
 from mfi_control.excitation import (
     DeterministicSchedule,
     ExcitationConfig,
@@ -79,12 +79,12 @@ def test_initial_conditions_within_box():
     ],
 )
 def test_bad_config_names_field(kwargs, field):
-    with pytest.raises(ConfigError, match=field):
+    with pytest.raises(ControlConfigError, match=field):
         ExcitationConfig(**kwargs)
 
 
 def test_bad_schedule_entries():
-    with pytest.raises(ConfigError, match='increase strictly'):
+    with pytest.raises(ControlConfigError, match='increase strictly'):
         DeterministicSchedule([(5, (0, 0, 0)), (5, (0, 0, 0))])
-    with pytest.raises(ConfigError, match=r'\[-1, 1\]'):
+    with pytest.raises(ControlConfigError, match=r'\[-1, 1\]'):
         DeterministicSchedule([(0, (0, 2.0, 0))])

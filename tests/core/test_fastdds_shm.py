@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from mfi_sim import fastdds_shm
+from mfi_bringup import fastdds_shm
 
 pytestmark = pytest.mark.core
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from mfi_sim.launcher import LaunchError, apply_overrides, load_config, node_parameters
+from mfi_bringup.launcher import LaunchError, apply_overrides, load_config, node_parameters
 
 pytestmark = pytest.mark.core
 

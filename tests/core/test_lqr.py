@@ -140,8 +140,8 @@ def test_closed_loop_on_nonlinear_surrogate_settles_yaw_step():
 
 def _ocelli_reading(roll_rad: float, yaw_rad: float = 0.3):
     """(y, receptor intensities) the real sensor models give at a pure roll (noise-free)."""
+    from mfi_common.rotation import matrix_from_euler
     from mfi_sensors.suite import SensorSuite, SensorSuiteConfig
-    from mfi_sim.rotation import matrix_from_euler
 
     suite = SensorSuite(SensorSuiteConfig().noiseless())
     R = matrix_from_euler(roll_rad, 0.0, yaw_rad)

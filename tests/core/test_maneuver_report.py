@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from mfi_control.errors import ConfigError, ShapeError
+from mfi_control.errors import ControlConfigError, ShapeError
 from mfi_control.maneuver_report import (
     ManeuverRecord,
     maneuver_metrics,
@@ -95,9 +95,9 @@ def test_hover_hold_reports_rms_and_peak_deviation_and_sensor_error():
 
 def test_bad_arguments_raise():
     ang = np.zeros((10, 3))
-    with pytest.raises(ConfigError, match='axis'):
+    with pytest.raises(ControlConfigError, match='axis'):
         maneuver_metrics(record(ang), (0, 0, 0), 'heading')
-    with pytest.raises(ConfigError, match='target_rad'):
+    with pytest.raises(ControlConfigError, match='target_rad'):
         maneuver_metrics(record(ang), (0, float('nan'), 0), 'yaw')
     r = record(ang)
     bad = ManeuverRecord(r.index, r.truth, r.y, r.t_s[:, :50], r.omega_samples, r.thorax_uNm,

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from mfi_sim.errors import ConfigError
+from mfi_sim.errors import PlantConfigError
 from mfi_sim.params import AeroParams, BodyParams, NumericsParams, PlantConfig, ThoraxParams
 from mfi_sim.plant import BatchPlant, KinematicCommand, Plant
 
@@ -36,18 +36,18 @@ pytestmark = pytest.mark.core
     ],
 )
 def test_bad_configuration_names_the_field(make, field):
-    with pytest.raises(ConfigError, match=field.replace('.', r'\.')):
+    with pytest.raises(PlantConfigError, match=field.replace('.', r'\.')):
         make()
-    assert issubclass(ConfigError, ValueError)
+    assert issubclass(PlantConfigError, ValueError)
 
 
 def test_bad_batch_commands_raise():
     b = BatchPlant(n_insects=2)
-    with pytest.raises(ConfigError, match='commands'):
+    with pytest.raises(PlantConfigError, match='commands'):
         b.step_wingbeat(np.array([[0, 0, np.nan], [0, 0, 0]]))
-    with pytest.raises(ConfigError, match='frequency_hz'):
+    with pytest.raises(PlantConfigError, match='frequency_hz'):
         b.step_wingbeat(np.zeros((2, 3)), np.array([150.0, 0.0]))
-    with pytest.raises(ConfigError, match='R0'):
+    with pytest.raises(PlantConfigError, match='R0'):
         b.reset(R0=np.full((3, 3), np.nan))
 
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mfi_sim import rotation
+from mfi_common import rotation
 from mfi_sim.dynamics import propagate
 from mfi_sim.params import AeroParams, BodyParams, PlantConfig
 from mfi_sim.plant import BatchPlant, KinematicCommand, Plant, initial_rotation, mean_euler_angles

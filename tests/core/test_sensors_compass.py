@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from mfi_common.rotation import matrix_from_euler
 from mfi_sensors.compass import Compass, CompassConfig
 from mfi_sensors.errors import SensorConfigError
 from mfi_sensors.noise import NoiseModel
-from mfi_sim.rotation import matrix_from_euler
 
 pytestmark = pytest.mark.core
 

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from mfi_common.rotation import euler_from_matrix, expm_so3, matrix_from_euler
 from mfi_sensors.errors import SensorConfigError
 from mfi_sensors.noise import NoiseModel
 from mfi_sensors.ocelli import Ocelli, OcelliConfig, proposition1_constants
-from mfi_sim.rotation import euler_from_matrix, expm_so3, matrix_from_euler
 
 pytestmark = pytest.mark.core
 

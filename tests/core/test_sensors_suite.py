@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
+from mfi_common.rotation import euler_from_matrix, matrix_from_euler
 from mfi_sensors.errors import SensorConfigError, SensorInputError
 from mfi_sensors.suite import MEASUREMENT_NAMES, SensorSuite, SensorSuiteConfig
 from mfi_sensors.synthetic import flapping_maneuver, integrate_rates
-from mfi_sim.rotation import euler_from_matrix, matrix_from_euler
 
 pytestmark = pytest.mark.core
 

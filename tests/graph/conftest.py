@@ -6,13 +6,13 @@ from __future__ import annotations
 import pytest
 from graph_runs import fly, recorded, small_graph
 
-from mfi_sim import fastdds_shm
+from mfi_bringup import fastdds_shm
 
 
 @pytest.fixture(autouse=True)
 def _no_zombie_shm_ports():
     """Tests here kill nodes on purpose: before each one, drop what dead processes left in shared
-    memory (mfi_sim.fastdds_shm), also for the tests that start processes without the launcher."""
+    memory (mfi_bringup.fastdds_shm), also for tests that start processes without the launcher."""
     fastdds_shm.clean_zombies()
 
 

@@ -10,9 +10,9 @@ from ament_index_python.packages import get_package_share_directory
 from rclpy.node import Node
 
 import mfi_msgs.msg
+from mfi_common.ros.qos import WINGBEAT_QOS
+from mfi_common.ros.runner import run_nodes
 from mfi_msgs.srv import ResetPlant
-from mfi_sim.ros.qos import WINGBEAT_QOS
-from mfi_sim.ros.runner import run_nodes
 
 
 def message_names() -> list[str]:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
-from mfi_sim import bags
-from mfi_sim.launcher import LaunchResult, load_config, run
+from mfi_bringup.launcher import LaunchResult, load_config, run
+from mfi_common import bags
 
 ROOT = Path(__file__).resolve().parents[2]
 #: Topics whose recorded data must repeat bit for bit (every per-wingbeat stream of the run).

@@ -1,4 +1,4 @@
-"""A node process for the stop tests, run through mfi_sim.ros.runner like every node.
+"""A node process for the stop tests, run through mfi_common.ros.runner like every node.
 
     python stop_subject.py MODE
 
@@ -15,8 +15,8 @@ import threading
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
-from mfi_sim.ros.qos import WINGBEAT_QOS
-from mfi_sim.ros.runner import main_for
+from mfi_common.ros.qos import WINGBEAT_QOS
+from mfi_common.ros.runner import main_for
 
 #: Period of the self-traffic [s]: fast enough that a signal usually lands in a callback.
 TRAFFIC_PERIOD_S = 0.001

@@ -10,9 +10,9 @@ import re
 import pytest
 from graph_runs import ROOT, fly
 
+from mfi_bringup.launcher import load_config
+from mfi_common import bags
 from mfi_control.maneuver_report import report_run
-from mfi_sim import bags
-from mfi_sim.launcher import load_config
 
 pytestmark = pytest.mark.graph
 
@@ -38,7 +38,7 @@ def test_bag_replay_driver_gets_the_same_commands(lockstep_run, tmp_path) -> Non
         'run': {'name': 'replay', 'wall_timeout_s': 240.0},
         'record': False,
         'nodes': {
-            'replay': {'package': 'mfi_sim', 'executable': 'bag_replay_node',
+            'replay': {'package': 'mfi_bringup', 'executable': 'bag_replay_node',
                        'parameters': {'bag': str(lockstep_run.bag)}},
             'controller': copy.deepcopy(_yaw_graph()['nodes']['controller']),
         },

@@ -15,7 +15,7 @@ import pytest
 from graph_runs import ROOT, TEST_WINGBEATS, fly, recorded, small_graph
 from ros_isolation import isolated_env
 
-from mfi_sim import bags
+from mfi_common import bags
 
 pytestmark = pytest.mark.graph
 

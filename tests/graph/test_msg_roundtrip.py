@@ -16,9 +16,9 @@ from interface_fill import as_plain, fill
 from ros_isolation import unique_domain_id
 
 import mfi_msgs.msg
+from mfi_common.ros.qos import WINGBEAT_QOS
+from mfi_common.ros.runner import make_executor
 from mfi_msgs.srv import ResetPlant
-from mfi_sim.ros.qos import WINGBEAT_QOS
-from mfi_sim.ros.runner import make_executor
 
 pytestmark = pytest.mark.graph
 

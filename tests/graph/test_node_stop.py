@@ -1,7 +1,7 @@
-"""How a node process stops (mfi_sim.ros.runner): SIGINT or SIGTERM ends it with status 0 wherever
-it is (inside callbacks, still building); a stop that hangs is ended by the watchdog with every
-thread's stack in the log and status 1; a SIGINT ignored at start stays ignored, except in the
-launcher's children, which get it back."""
+"""How a node process stops (mfi_common.ros.runner): SIGINT or SIGTERM ends it with status 0
+wherever it is (inside callbacks, still building); a stop that hangs is ended by the watchdog with
+every thread's stack in the log and status 1; a SIGINT ignored at start stays ignored, except in
+the launcher's children, which get it back."""
 
 from __future__ import annotations
 
@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 from ros_isolation import isolated_env
 
-from mfi_sim import launcher
-from mfi_sim.ros.runner import STOP_WATCHDOG_S
+from mfi_bringup import launcher
+from mfi_common.ros.runner import STOP_WATCHDOG_S
 
 pytestmark = pytest.mark.graph
 

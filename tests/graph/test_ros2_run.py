@@ -18,15 +18,15 @@ pytestmark = pytest.mark.graph
 
 ROOT = Path(__file__).resolve().parents[2]
 ROS2 = ROOT / 'scripts' / 'ros2'
-PACKAGES = ('mfi_sim', 'mfi_sensors', 'mfi_control')
+PACKAGES = ('mfi_sim', 'mfi_sensors', 'mfi_control', 'mfi_bringup')
 #: Bound on a node's start-up and refusal [s] (imports and numba's cached JIT).
 START_TIMEOUT_S = 60
 
 #: For every executable: an invalid parameter and the words the refusal must contain.
 BAD_PARAMETER = {
     ('mfi_sim', 'plant_node'): ('steps_per_wingbeat:=5', ['steps_per_wingbeat', '[100']),
-    ('mfi_sim', 'recorder_node'): ('storage:=zip', ['storage', 'mcap']),
-    ('mfi_sim', 'bag_replay_node'): ('liveness_timeout_s:=-1.0', ['liveness_timeout_s']),
+    ('mfi_bringup', 'recorder_node'): ('storage:=zip', ['storage', 'mcap']),
+    ('mfi_bringup', 'bag_replay_node'): ('liveness_timeout_s:=-1.0', ['liveness_timeout_s']),
     ('mfi_sensors', 'ocelli_node'): ('elevation_rad:=2.0', ['elevation_rad', '1.5708']),
     ('mfi_sensors', 'compass_node'): ('field_T:=1.0', ['field_T', '0.001']),
     ('mfi_sensors', 'halteres_node'): ('model:=bogus', ['model', 'coriolis']),

@@ -11,7 +11,7 @@ from collections.abc import Callable, Iterator
 import rclpy
 from ros_isolation import unique_domain_id
 
-from mfi_sim.ros.runner import make_executor
+from mfi_common.ros.runner import make_executor
 
 #: Bound on every wait [s]: in-process discovery takes milliseconds.
 WAIT_S = 20.0

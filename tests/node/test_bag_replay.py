@@ -23,6 +23,11 @@ from ros_isolation import unique_domain_id
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosgraph_msgs.msg import Clock
 
+from mfi_bringup.bag_replay_node import EXIT_LIVENESS, BagReplayNode
+from mfi_common import bags, topics
+from mfi_common.ros import qos
+from mfi_common.ros.params import ParameterError
+from mfi_common.ros.runner import make_executor
 from mfi_msgs.msg import (
     CompassReading,
     HalteresReading,
@@ -30,11 +35,6 @@ from mfi_msgs.msg import (
     KinematicCommand,
     OcelliReading,
 )
-from mfi_sim import bags
-from mfi_sim.bag_replay_node import EXIT_LIVENESS, BagReplayNode
-from mfi_sim.ros import qos, topics
-from mfi_sim.ros.params import ParameterError
-from mfi_sim.ros.runner import make_executor
 
 pytestmark = pytest.mark.node
 

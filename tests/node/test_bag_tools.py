@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from rclpy.qos import HistoryPolicy
 
-from mfi_sim import bags
-from mfi_sim.recorder_node import to_bag_qos
-from mfi_sim.ros import qos
+from mfi_bringup.recorder_node import to_bag_qos
+from mfi_common import bags
+from mfi_common.ros import qos
 
 pytestmark = pytest.mark.node
 

@@ -20,6 +20,9 @@ from node_harness import private_context, spin_until
 from rclpy.parameter import Parameter
 from ros_isolation import unique_domain_id
 
+from mfi_common import topics
+from mfi_common.ros import qos
+from mfi_common.ros.runner import make_executor
 from mfi_control.controller_node import ControllerNode
 from mfi_control.errors import ModelFileError, UncontrollableError
 from mfi_msgs.msg import (
@@ -29,8 +32,6 @@ from mfi_msgs.msg import (
     KinematicCommand,
     OcelliReading,
 )
-from mfi_sim.ros import qos, topics
-from mfi_sim.ros.runner import make_executor
 
 pytestmark = pytest.mark.node
 

@@ -12,12 +12,13 @@ import rclpy
 from node_harness import matched, private_graph, spin_until
 from rclpy.parameter import Parameter
 
+from mfi_common import topics
+from mfi_common.ros import conversions as conv
+from mfi_common.ros import qos
+from mfi_common.ros.params import ParameterError
 from mfi_control.excitation import ExcitationConfig, RandomExcitation
 from mfi_control.excitation_node import ExcitationNode
 from mfi_msgs.msg import CompassReading, HalteresReading, KinematicCommand, OcelliReading
-from mfi_sim.ros import conversions as conv
-from mfi_sim.ros import qos, topics
-from mfi_sim.ros.params import ParameterError
 
 pytestmark = pytest.mark.node
 

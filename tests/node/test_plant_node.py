@@ -12,15 +12,16 @@ import rclpy
 from node_harness import matched, private_graph, spin_until
 from rclpy.parameter import Parameter
 
+from mfi_common import topics
+from mfi_common.ros import conversions as conv
+from mfi_common.ros import qos
+from mfi_common.ros.params import ParameterError
+from mfi_common.rotation import matrix_from_euler
 from mfi_msgs.msg import KinematicCommand, PlantWingbeat, ThoraxWingbeat, TruthState
 from mfi_msgs.srv import ResetPlant
 from mfi_sim.params import KinematicCommand as CoreCommand
 from mfi_sim.plant import Plant
 from mfi_sim.plant_node import PlantNode
-from mfi_sim.ros import conversions as conv
-from mfi_sim.ros import qos, topics
-from mfi_sim.ros.params import ParameterError
-from mfi_sim.rotation import matrix_from_euler
 from mfi_sim.trim import hover_rate_offset
 
 pytestmark = pytest.mark.node

@@ -20,12 +20,12 @@ from rosbags.interfaces import QosDurability, QosHistory, QosReliability
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
+from mfi_bringup.recorder_node import RecorderNode
+from mfi_common import bags, topics
+from mfi_common.ros import qos
+from mfi_common.ros.params import ParameterError
+from mfi_common.ros.runner import make_executor
 from mfi_msgs.msg import Heartbeat, OcelliReading
-from mfi_sim import bags
-from mfi_sim.recorder_node import RecorderNode
-from mfi_sim.ros import qos, topics
-from mfi_sim.ros.params import ParameterError
-from mfi_sim.ros.runner import make_executor
 
 pytestmark = pytest.mark.node
 
@@ -180,7 +180,7 @@ def test_existing_output_is_a_configuration_error(ros, tmp_path):
 
 
 def start_recorder(out: Path, storage: str) -> subprocess.Popen:
-    cmd = [str(ROOT / 'scripts' / 'ros2'), 'run', 'mfi_sim', 'recorder_node', '--ros-args',
+    cmd = [str(ROOT / 'scripts' / 'ros2'), 'run', 'mfi_bringup', 'recorder_node', '--ros-args',
            '-p', f'output:={out}', '-p', f'storage:={storage}',
            '-p', f'topics:=[{topics.CLOCK}, {topics.OCELLI}]',
            '-p', f'flush_period_s:={FLUSH_PERIOD_S}', '-p', 'flush_wall_period_s:=0.0']

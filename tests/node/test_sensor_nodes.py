@@ -14,6 +14,11 @@ import rclpy
 from node_harness import matched, private_graph, spin_until
 from rclpy.parameter import Parameter
 
+from mfi_common import topics
+from mfi_common.ros import conversions as conv
+from mfi_common.ros import qos
+from mfi_common.ros.params import ParameterError
+from mfi_common.rotation import matrix_from_euler
 from mfi_msgs.msg import CompassReading, HalteresReading, OcelliReading
 from mfi_sensors.compass import Compass
 from mfi_sensors.compass_node import CompassNode
@@ -23,10 +28,6 @@ from mfi_sensors.ocelli import Ocelli
 from mfi_sensors.ocelli_node import OcelliNode
 from mfi_sensors.suite import sensor_generator
 from mfi_sim.plant import KinematicCommand, Plant
-from mfi_sim.ros import conversions as conv
-from mfi_sim.ros import qos, topics
-from mfi_sim.ros.params import ParameterError
-from mfi_sim.rotation import matrix_from_euler
 
 pytestmark = pytest.mark.node
 

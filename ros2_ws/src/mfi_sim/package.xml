@@ -3,19 +3,17 @@
 <package format="3">
   <name>mfi_sim</name>
   <version>0.1.0</version>
-  <description>MFI plant: rigid-body attitude dynamics on SO(3), linear thorax per wing, Eq. 11 wing kinematics and quasi-steady blade-element aerodynamics at a fine time step; the plant node that owns sim time; the bag recorder and the bag-replay driver.</description>
+  <description>MFI plant: rigid-body attitude dynamics on SO(3), linear thorax per wing, Eq. 11 wing kinematics and quasi-steady blade-element aerodynamics at a fine time step; the plant node that owns sim time.</description>
   <maintainer email="mfi.maintainers@example.org">MFI flight stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>mfi_common</exec_depend>
   <exec_depend>mfi_msgs</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

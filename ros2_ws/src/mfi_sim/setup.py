@@ -10,7 +10,7 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={PACKAGE: ['data/*.yaml', 'data/*.json', 'data/*.xml']},
+    package_data={PACKAGE: ['data/*.yaml', 'data/*.json']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
@@ -26,8 +26,6 @@ setup(
     entry_points={
         'console_scripts': [
             'plant_node = mfi_sim.plant_node:main',
-            'recorder_node = mfi_sim.recorder_node:main',
-            'bag_replay_node = mfi_sim.bag_replay_node:main',
         ],
     },
 )

@@ -1,4 +1,4 @@
-"""Identification data from a recorded bag (ROS-free: mfi_sim.bags over rosbags).
+"""Identification data from a recorded bag (ROS-free: mfi_common.bags over rosbags).
 
 One bag of an open-loop experiment (scripts/identify.py, scenarios/identify.yaml) becomes an
 :class:`~mfi_control.campaign.ExperimentRecord`, aligned by wingbeat index per the timing contract
@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from .campaign import ExperimentRecord
-from .errors import IndexGapError, InsufficientDataError
+from .errors import IndexGapError, InsufficientDataError, MfiControlError
 
 __all__ = [
     'COMMAND_TOPIC',
@@ -38,7 +38,7 @@ __all__ = [
     'load_bags',
 ]
 
-# Topic names (mfi_sim.ros.topics is the single definition, but it is a ROS-side module; these
+# Topic names (mfi_common.topics is the single definition, but it is a ROS-side module; these
 # are its values, checked against it in tests/core/test_bag_dataset.py).
 OCELLI_TOPIC = 'mfi/sensors/ocelli'
 COMPASS_TOPIC = 'mfi/sensors/compass'
@@ -52,12 +52,12 @@ REQUIRED_TOPICS = (*SENSOR_TOPICS, COMMAND_TOPIC)
 MIN_WINGBEATS = 2
 
 
-class BagDatasetError(ValueError):
+class BagDatasetError(MfiControlError):
     """A bag that cannot be turned into identification data; the message names the bag and why."""
 
 
 def _bag_topics(path: Path) -> dict[str, str]:
-    from mfi_sim import bags
+    from mfi_common import bags
 
     try:
         summary = bags.bag_summary(path)
@@ -72,7 +72,7 @@ def _by_index(items: list, topic: str, path: Path) -> dict[int, object]:
     An identical repeat is collapsed; two different messages for one wingbeat mean two sources
     on the topic (e.g. another graph on the same ROS domain) and raise.
     """
-    from mfi_sim.bags import flatten
+    from mfi_common.bags import flatten
 
     out: dict[int, object] = {}
     for _, msg in items:
@@ -128,7 +128,7 @@ def load_bag(path: str | Path, require_truth: bool = False) -> ExperimentRecord:
     InsufficientDataError
         Fewer than :data:`MIN_WINGBEATS` complete wingbeats.
     """
-    from mfi_sim import bags
+    from mfi_common import bags
 
     path = Path(path)
     have = _bag_topics(path)

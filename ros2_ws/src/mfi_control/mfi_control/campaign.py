@@ -27,9 +27,9 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
-from mfi_sim.kinematics import WINGBEAT_FREQUENCY_HZ
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 
-from .errors import ConfigError, ShapeError
+from .errors import ControlConfigError, ShapeError
 from .excitation import (
     ExcitationConfig,
     InitialConditionConfig,
@@ -105,7 +105,8 @@ def sensor_measurement(sensors: object) -> Measurement:
     """
     fn = getattr(sensors, 'measure_batch', None)
     if not callable(fn):
-        raise ConfigError(f'sensors: {type(sensors).__name__} has no measure_batch(R, omega)')
+        raise ControlConfigError(
+            f'sensors: {type(sensors).__name__} has no measure_batch(R, omega)')
 
     def measure(wb: object) -> np.ndarray:
         reading = fn(np.asarray(wb.R), np.asarray(wb.omega_rad_s))
@@ -138,9 +139,10 @@ class SurrogateConfig:
 
     def __post_init__(self) -> None:
         if len(self.inertia_kg_m2) != 3 or min(self.inertia_kg_m2) <= 0:
-            raise ConfigError('inertia_kg_m2: expected 3 positive values')
+            raise ControlConfigError('inertia_kg_m2: expected 3 positive values')
         if self.steps_per_wingbeat < 4:
-            raise ConfigError(f'steps_per_wingbeat: must be >= 4, found {self.steps_per_wingbeat}')
+            raise ControlConfigError(
+                f'steps_per_wingbeat: must be >= 4, found {self.steps_per_wingbeat}')
 
 
 # Torque map of the surrogate: roll from gamma, pitch from alpha_l + alpha_r, yaw from
@@ -182,7 +184,7 @@ class RigidBodySurrogate:
         out: _SurrogateResult | None = None,
     ) -> _SurrogateResult:
         """Integrate one wingbeat under constant commands (N, 3) (``out`` is not reused here)."""
-        from mfi_sim.rotation import euler_from_matrix, expm_so3
+        from mfi_common.rotation import euler_from_matrix, expm_so3
 
         c = self.config
         u = np.clip(np.asarray(commands, dtype=float).reshape(self.n_insects, 3), -1.0, 1.0)
@@ -228,11 +230,11 @@ class _ExperimentSettings:
     def _check_gate(self) -> None:
         """The near-hover gate both configurations apply to their records."""
         if not self.max_angle_rad > 0:
-            raise ConfigError(
+            raise ControlConfigError(
                 f'max_angle_rad: must be > 0 (inf: no gate), found {self.max_angle_rad!r}'
             )
         if self.min_segment_wingbeats < 2:
-            raise ConfigError(
+            raise ControlConfigError(
                 f'min_segment_wingbeats: must be >= 2, found {self.min_segment_wingbeats}'
             )
 
@@ -298,15 +300,16 @@ class CampaignConfig(_ExperimentSettings):
     def __post_init__(self) -> None:
         self._check_gate()
         if self.n_experiments < 1:
-            raise ConfigError(f'n_experiments: must be >= 1, found {self.n_experiments}')
+            raise ControlConfigError(f'n_experiments: must be >= 1, found {self.n_experiments}')
         if self.n_wingbeats < 3:
-            raise ConfigError(f'n_wingbeats: must be >= 3, found {self.n_wingbeats}')
+            raise ControlConfigError(f'n_wingbeats: must be >= 3, found {self.n_wingbeats}')
         if self.discard_wingbeats < 0:
-            raise ConfigError(f'discard_wingbeats: must be >= 0, found {self.discard_wingbeats}')
+            raise ControlConfigError(
+                f'discard_wingbeats: must be >= 0, found {self.discard_wingbeats}')
         if not (np.isfinite(self.frequency_hz) and self.frequency_hz > 0):
-            raise ConfigError(f'frequency_hz: must be > 0, found {self.frequency_hz!r}')
+            raise ControlConfigError(f'frequency_hz: must be > 0, found {self.frequency_hz!r}')
         if self.input_alignment not in ('next', 'same'):
-            raise ConfigError(
+            raise ControlConfigError(
                 f"input_alignment: expected 'next' or 'same', found {self.input_alignment!r}"
             )
 
@@ -428,7 +431,7 @@ def run_campaign(
     """
     config = config if config is not None else CampaignConfig()
     if fit not in ('unconstrained', 'structured'):
-        raise ConfigError(f"fit: expected 'unconstrained' or 'structured', found {fit!r}")
+        raise ControlConfigError(f"fit: expected 'unconstrained' or 'structured', found {fit!r}")
     t0 = time.perf_counter()
     segments = collect_experiments(plant, measure, config, progress=progress)
     t1 = time.perf_counter()
@@ -535,7 +538,7 @@ def simulate_closed_loop(
     initial_command : (3,) command of the first wingbeat
     """
     if n_wingbeats < 1:
-        raise ConfigError(f'n_wingbeats: must be >= 1, found {n_wingbeats}')
+        raise ControlConfigError(f'n_wingbeats: must be >= 1, found {n_wingbeats}')
     controller.set_setpoint(setpoint)
     plant.reset(np.asarray(R0, float).reshape(1, 3, 3), np.asarray(omega0, float).reshape(1, 3))
     u = np.asarray(initial_command, dtype=float).reshape(N_INPUTS)
@@ -585,7 +588,7 @@ def run_maneuver(
     from .metrics import maneuver_report
 
     if name not in MANEUVERS:
-        raise ConfigError(f'name: expected one of {sorted(MANEUVERS)}, found {name!r}')
+        raise ControlConfigError(f'name: expected one of {sorted(MANEUVERS)}, found {name!r}')
     euler0, setpoint, axis = MANEUVERS[name]
     R0 = euler_to_matrix(np.asarray([euler0]))[0]
     res = simulate_closed_loop(
@@ -705,21 +708,22 @@ class PlanConfig(_ExperimentSettings):
 
     def __post_init__(self) -> None:
         if int(self.n_experiments) != self.n_experiments or self.n_experiments < 1:
-            raise ConfigError(
+            raise ControlConfigError(
                 f'n_experiments: must be an integer >= 1, found {self.n_experiments}'
             )
         if int(self.n_wingbeats) != self.n_wingbeats or self.n_wingbeats < 3:
-            raise ConfigError(f'n_wingbeats: must be an integer >= 3, found {self.n_wingbeats}')
+            raise ControlConfigError(
+                f'n_wingbeats: must be an integer >= 3, found {self.n_wingbeats}')
         if self.discard_wingbeats < 0 or self.discard_wingbeats > self.n_wingbeats - 2:
-            raise ConfigError(
+            raise ControlConfigError(
                 f'discard_wingbeats: must be in [0, n_wingbeats - 2 = {self.n_wingbeats - 2}], '
                 f'found {self.discard_wingbeats}'
             )
         self._check_gate()
         if not (np.isfinite(self.frequency_hz) and self.frequency_hz > 0):
-            raise ConfigError(f'frequency_hz: must be > 0, found {self.frequency_hz!r}')
+            raise ControlConfigError(f'frequency_hz: must be > 0, found {self.frequency_hz!r}')
         if int(self.seed) != self.seed or self.seed < 0:
-            raise ConfigError(f'seed: must be an integer >= 0, found {self.seed!r}')
+            raise ControlConfigError(f'seed: must be an integer >= 0, found {self.seed!r}')
 
     def as_dict(self) -> dict:
         """YAML-safe mapping (model file provenance)."""
@@ -774,10 +778,11 @@ class ExperimentRecord:
     truth: np.ndarray | None = None
 
     def truncated(self, n: int) -> ExperimentRecord:
-        """The first n wingbeats (command n becomes ``next_command``); ConfigError if shorter."""
+        """The first n wingbeats (command n becomes ``next_command``); ControlConfigError if
+        shorter."""
         K = self.y.shape[0]
         if n > K:
-            raise ConfigError(f'{self.name}: {K} wingbeats recorded, {n} needed')
+            raise ControlConfigError(f'{self.name}: {K} wingbeats recorded, {n} needed')
         if n == K:
             return self
         return ExperimentRecord(
@@ -810,7 +815,7 @@ def record_segment(
     """
     y = record.truth if use_truth else record.y
     if y is None:
-        raise ConfigError(f'{record.name}: no truth recorded (needs {topics_truth()})')
+        raise ControlConfigError(f'{record.name}: no truth recorded (needs {topics_truth()})')
     u = record.u_next()
     d = int(discard_wingbeats)
     y, u, idx = y[d:], u[d:], record.index[d:]
@@ -865,18 +870,18 @@ def fly_batch(
     progress : callable (done, total), optional
         Called after each wingbeat.
     """
+    from mfi_common.rotation import matrix_from_euler
     from mfi_sensors.suite import SensorSuite, SensorSuiteConfig
     from mfi_sim.params import PlantConfig
     from mfi_sim.plant import BatchPlant
-    from mfi_sim.rotation import matrix_from_euler
     from mfi_sim.trim import hover_rate_offset
 
     exps = list(experiments)
     if not exps:
-        raise ConfigError('experiments: empty plan')
+        raise ControlConfigError('experiments: empty plan')
     K = exps[0].n_wingbeats
     if any(e.n_wingbeats != K for e in exps):
-        raise ConfigError(
+        raise ControlConfigError(
             'experiments: every experiment of a batch must have the same n_wingbeats'
         )
     N = len(exps)

@@ -9,12 +9,13 @@ from typing import Any
 import numpy as np
 from rclpy.node import Node
 
+from mfi_common import topics
+from mfi_common.ros import conversions as conv
+from mfi_common.ros import qos
+from mfi_common.ros.barrier import ReadyReporter
+from mfi_common.ros.params import declare
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_msgs.msg import KinematicCommand
-from mfi_sim.kinematics import WINGBEAT_FREQUENCY_HZ
-from mfi_sim.ros import conversions as conv
-from mfi_sim.ros import qos, topics
-from mfi_sim.ros.barrier import ReadyReporter
-from mfi_sim.ros.params import declare
 
 from .sensor_sync import Readings, SensorSync
 

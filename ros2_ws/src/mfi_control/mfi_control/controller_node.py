@@ -15,15 +15,16 @@ import os
 import numpy as np
 from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 
+from mfi_common import topics
+from mfi_common.ros import qos
+from mfi_common.ros.params import ParameterError, declare
+from mfi_common.ros.runner import main_for
 from mfi_control.command_source import CommandSource
 from mfi_control.errors import MfiControlError
 from mfi_control.lqr import LARGE_ANGLE_MODES, ControllerConfig, LqrController
 from mfi_control.model_file import load_model
 from mfi_control.sensor_sync import Readings
 from mfi_msgs.msg import AttitudeSetpoint
-from mfi_sim.ros import qos, topics
-from mfi_sim.ros.params import ParameterError, declare
-from mfi_sim.ros.runner import main_for
 
 #: Paper Sec. VII: Q = diag(10, 20, 20, 1, 1, 1), R = diag(1, 2, 5).
 PAPER_Q_DIAG = [10.0, 20.0, 20.0, 1.0, 1.0, 1.0]

@@ -8,7 +8,7 @@ Messages name the field or problem and the allowed range.
 from __future__ import annotations
 
 __all__ = [
-    'ConfigError',
+    'ControlConfigError',
     'ControllerInputError',
     'GainError',
     'IdentificationError',
@@ -28,7 +28,7 @@ class MfiControlError(ValueError):
     """Base class of every input error raised by mfi_control."""
 
 
-class ConfigError(MfiControlError):
+class ControlConfigError(MfiControlError):
     """A configuration field is out of its allowed range."""
 
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError
+from .errors import ControlConfigError
 
 __all__ = [
     'BASES',
@@ -61,9 +61,10 @@ def _as_triple(value: float | Sequence[float], field: str) -> tuple[float, float
     if arr.ndim == 0:
         arr = np.full(_N_INPUTS, float(arr))
     if arr.shape != (_N_INPUTS,):
-        raise ConfigError(f'{field}: expected a scalar or 3 values, found shape {arr.shape}')
+        raise ControlConfigError(
+            f'{field}: expected a scalar or 3 values, found shape {arr.shape}')
     if not np.all(np.isfinite(arr)):
-        raise ConfigError(f'{field}: values must be finite, found {arr.tolist()}')
+        raise ControlConfigError(f'{field}: values must be finite, found {arr.tolist()}')
     return (float(arr[0]), float(arr[1]), float(arr[2]))
 
 
@@ -102,28 +103,28 @@ class ExcitationConfig:
 
     def __post_init__(self) -> None:
         if self.distribution not in DISTRIBUTIONS:
-            raise ConfigError(
+            raise ControlConfigError(
                 f'distribution: expected one of {DISTRIBUTIONS}, found {self.distribution!r}'
             )
         amplitude = _as_triple(self.amplitude, 'amplitude')
         offset = _as_triple(self.offset, 'offset')
         if any(a < 0.0 or a > INPUT_LIMIT for a in amplitude):
-            raise ConfigError(f'amplitude: each value must be in [0, 1], found {amplitude}')
+            raise ControlConfigError(f'amplitude: each value must be in [0, 1], found {amplitude}')
         if any(abs(o) > INPUT_LIMIT for o in offset):
-            raise ConfigError(f'offset: each value must be in [-1, 1], found {offset}')
+            raise ControlConfigError(f'offset: each value must be in [-1, 1], found {offset}')
         if (
             isinstance(self.hold_wingbeats, bool)
             or int(self.hold_wingbeats) != self.hold_wingbeats
         ):
-            raise ConfigError(
+            raise ControlConfigError(
                 f'hold_wingbeats: expected an integer, found {self.hold_wingbeats!r}'
             )
         if self.hold_wingbeats < 1:
-            raise ConfigError(f'hold_wingbeats: must be >= 1, found {self.hold_wingbeats}')
+            raise ControlConfigError(f'hold_wingbeats: must be >= 1, found {self.hold_wingbeats}')
         if int(self.seed) != self.seed or self.seed < 0:
-            raise ConfigError(f'seed: expected a non-negative integer, found {self.seed!r}')
+            raise ControlConfigError(f'seed: expected a non-negative integer, found {self.seed!r}')
         if self.basis not in BASES:
-            raise ConfigError(f'basis: expected one of {BASES}, found {self.basis!r}')
+            raise ControlConfigError(f'basis: expected one of {BASES}, found {self.basis!r}')
         object.__setattr__(self, 'amplitude', amplitude)
         object.__setattr__(self, 'offset', offset)
         object.__setattr__(self, 'hold_wingbeats', int(self.hold_wingbeats))
@@ -145,7 +146,7 @@ class RandomExcitation:
     def __init__(self, config: ExcitationConfig | None = None, stream: int = 0) -> None:
         self.config = config if config is not None else ExcitationConfig()
         if int(stream) != stream or stream < 0:
-            raise ConfigError(f'stream: expected a non-negative integer, found {stream!r}')
+            raise ControlConfigError(f'stream: expected a non-negative integer, found {stream!r}')
         self.stream = int(stream)
         self._amplitude = np.asarray(self.config.amplitude)
         self._offset = np.asarray(self.config.offset)
@@ -167,7 +168,7 @@ class RandomExcitation:
     def command_for(self, k: int) -> tuple[float, float, float]:
         """Kinematic command (gamma, alpha_l, alpha_r) for wingbeat k (>= 0), each in [-1, 1]."""
         if int(k) != k or k < 0:
-            raise ConfigError(f'k: expected a non-negative wingbeat index, found {k!r}')
+            raise ControlConfigError(f'k: expected a non-negative wingbeat index, found {k!r}')
         u = self._block(int(k) // self.config.hold_wingbeats)
         return (float(u[0]), float(u[1]), float(u[2]))
 
@@ -177,7 +178,7 @@ class RandomExcitation:
         Row i equals ``command_for(start + i)``.
         """
         if n_wingbeats < 0 or start < 0:
-            raise ConfigError(
+            raise ControlConfigError(
                 f'n_wingbeats and start must be >= 0, found {n_wingbeats} and {start}'
             )
         hold = self.config.hold_wingbeats
@@ -212,12 +213,13 @@ class DeterministicSchedule:
         us: list[tuple[float, float, float]] = []
         for i, entry in enumerate(entries):
             if len(entry) != 2:
-                raise ConfigError(f'entries[{i}]: expected (wingbeat, u), found {entry!r}')
+                raise ControlConfigError(f'entries[{i}]: expected (wingbeat, u), found {entry!r}')
             k, u = entry
             if int(k) != k or k < 0:
-                raise ConfigError(f'entries[{i}]: wingbeat must be an integer >= 0, found {k!r}')
+                raise ControlConfigError(
+                    f'entries[{i}]: wingbeat must be an integer >= 0, found {k!r}')
             if ks and k <= ks[-1]:
-                raise ConfigError(
+                raise ControlConfigError(
                     f'entries[{i}]: wingbeats must increase strictly, found {k} after {ks[-1]}'
                 )
             ks.append(int(k))
@@ -229,13 +231,13 @@ class DeterministicSchedule:
     def _check_u(u: Sequence[float], field: str) -> tuple[float, float, float]:
         triple = _as_triple(u, field)
         if any(abs(v) > INPUT_LIMIT for v in triple):
-            raise ConfigError(f'{field}: each value must be in [-1, 1], found {triple}')
+            raise ControlConfigError(f'{field}: each value must be in [-1, 1], found {triple}')
         return triple
 
     def command_for(self, k: int) -> tuple[float, float, float]:
         """Kinematic command (gamma, alpha_l, alpha_r) for wingbeat k (>= 0)."""
         if int(k) != k or k < 0:
-            raise ConfigError(f'k: expected a non-negative wingbeat index, found {k!r}')
+            raise ControlConfigError(f'k: expected a non-negative wingbeat index, found {k!r}')
         i = bisect.bisect_right(self._ks, int(k)) - 1
         return self._default if i < 0 else self._us[i]
 
@@ -267,9 +269,9 @@ class InitialConditionConfig:
     def __post_init__(self) -> None:
         a, r = self.angle_amplitude_rad, self.rate_amplitude_rad_s
         if not (np.isfinite(a) and 0.0 <= a < np.pi / 2):
-            raise ConfigError(f'angle_amplitude_rad: must be in [0, pi/2), found {a!r}')
+            raise ControlConfigError(f'angle_amplitude_rad: must be in [0, pi/2), found {a!r}')
         if not (np.isfinite(r) and r >= 0.0):
-            raise ConfigError(f'rate_amplitude_rad_s: must be finite and >= 0, found {r!r}')
+            raise ControlConfigError(f'rate_amplitude_rad_s: must be finite and >= 0, found {r!r}')
 
 
 @dataclass(frozen=True)
@@ -308,7 +310,7 @@ def sample_initial_conditions(
         Arrays of shape (n, 3).
     """
     if int(n) != n or n < 1:
-        raise ConfigError(f'n: expected an integer >= 1, found {n!r}')
+        raise ControlConfigError(f'n: expected an integer >= 1, found {n!r}')
     rng = np.random.default_rng(seed)
     euler = rng.uniform(-1.0, 1.0, (int(n), 3)) * config.angle_amplitude_rad
     omega = rng.uniform(-1.0, 1.0, (int(n), 3)) * config.rate_amplitude_rad_s

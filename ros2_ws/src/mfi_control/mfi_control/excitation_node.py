@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from mfi_common.ros.params import ParameterError, declare
+from mfi_common.ros.runner import main_for
 from mfi_control.command_source import CommandSource
 from mfi_control.excitation import DeterministicSchedule, ExcitationConfig, RandomExcitation
 from mfi_control.sensor_sync import Readings
-from mfi_sim.ros.params import ParameterError, declare
-from mfi_sim.ros.runner import main_for
 
 KINDS = ('random', 'schedule')
 

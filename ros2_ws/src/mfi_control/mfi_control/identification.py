@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import (
-    ConfigError,
+    ControlConfigError,
     IndexGapError,
     InsufficientDataError,
     NonFiniteDataError,
@@ -113,14 +113,14 @@ class IdentificationConfig:
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.max_condition_number) and self.max_condition_number > 1.0):
-            raise ConfigError(
+            raise ControlConfigError(
                 'max_condition_number: must be finite and > 1, '
                 f'found {self.max_condition_number!r}'
             )
         if int(self.min_triples_per_parameter) != self.min_triples_per_parameter or (
             self.min_triples_per_parameter < 1
         ):
-            raise ConfigError(
+            raise ControlConfigError(
                 'min_triples_per_parameter: must be an integer >= 1, '
                 f'found {self.min_triples_per_parameter!r}'
             )
@@ -384,7 +384,7 @@ def fit_unconstrained(
 
 def _check_period(period_s: float) -> float:
     if not (np.isfinite(period_s) and period_s > 0.0):
-        raise ConfigError(
+        raise ControlConfigError(
             f'period_s: wingbeat period must be finite and > 0 s, found {period_s!r}'
         )
     return float(period_s)
@@ -605,7 +605,8 @@ def validate_open_loop(
         does not reward a signal with a large offset) or its RMS.
     """
     if normalisation not in ('range', 'rms'):
-        raise ConfigError(f"normalisation: expected 'range' or 'rms', found {normalisation!r}")
+        raise ControlConfigError(
+            f"normalisation: expected 'range' or 'rms', found {normalisation!r}")
     if segment.y.shape[0] < 2:
         raise InsufficientDataError(f'{segment.name}: validation needs at least 2 wingbeats')
     pred = predict_open_loop(A, B, segment.y[0], segment.u)

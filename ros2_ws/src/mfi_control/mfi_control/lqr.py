@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError, ControllerInputError, GainError, SetpointError, ShapeError
+from .errors import ControlConfigError, ControllerInputError, GainError, SetpointError, ShapeError
 from .model_file import INPUT_NAMES, N_INPUTS, N_STATES, STATE_NAMES, IdentifiedModel
 
 __all__ = [
@@ -202,8 +202,8 @@ class TiltEstimator:
     """
 
     def __init__(self, sensor_config: object | None = None) -> None:
+        from mfi_common.rotation import matrix_from_euler
         from mfi_sensors.suite import SensorSuite, SensorSuiteConfig
-        from mfi_sim.rotation import matrix_from_euler
 
         cfg = (sensor_config or SensorSuiteConfig()).noiseless()
         suite = SensorSuite(cfg)
@@ -259,14 +259,14 @@ class ControllerConfig:
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.input_limit) and 0.0 < self.input_limit <= INPUT_LIMIT):
-            raise ConfigError(f'input_limit: must be in (0, 1], found {self.input_limit!r}')
+            raise ControlConfigError(f'input_limit: must be in (0, 1], found {self.input_limit!r}')
         if self.large_angle not in LARGE_ANGLE_MODES:
-            raise ConfigError(
+            raise ControlConfigError(
                 f'large_angle: expected one of {LARGE_ANGLE_MODES}, found {self.large_angle!r}'
             )
         f = self.angle_authority_fraction
         if not (np.isfinite(f) and 0.0 < f <= 1.0):
-            raise ConfigError(f'angle_authority_fraction: must be in (0, 1], found {f!r}')
+            raise ControlConfigError(f'angle_authority_fraction: must be in (0, 1], found {f!r}')
 
 
 def _vector(value, name: str, error: type[Exception]) -> np.ndarray:

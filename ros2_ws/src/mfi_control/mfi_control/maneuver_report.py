@@ -1,6 +1,6 @@
 """Maneuver report from a recorded run (issue 7, items 3, 4): metrics JSON and the Figs. 9/10 PNGs.
 
-ROS-free: the bag is read with ``mfi_sim.bags`` (rosbags, no rclpy). A run is turned into a
+ROS-free: the bag is read with ``mfi_common.bags`` (rosbags, no rclpy). A run is turned into a
 :class:`ManeuverRecord` of per-wingbeat arrays indexed by the plant's wingbeat index k >= 0 (the
 pre-flight hold, k = -1, is dropped):
 
@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ConfigError, ShapeError
+from .errors import ControlConfigError, ShapeError
 from .metrics import maneuver_report, thorax_continuity, thorax_limits
 
 __all__ = [
@@ -96,12 +96,12 @@ def load_record(bag: str | Path) -> ManeuverRecord:
 
     Raises
     ------
-    mfi_sim.bags.BagError
+    mfi_common.bags.BagError
         A topic is missing from the bag.
     ShapeError
         No wingbeat has truth, sensors and thorax samples, or the indices are not consecutive.
     """
-    from mfi_sim import bags
+    from mfi_common import bags
 
     data = bags.read_messages(bag, list(_TOPICS.values()))
     t = {key: _by_index(data[topic]) for key, topic in _TOPICS.items()}
@@ -131,7 +131,7 @@ def load_record(bag: str | Path) -> ManeuverRecord:
         dtype=float,
     )
     n = int(t['thorax'][common[0]].num_samples)
-    # ThoraxWingbeat.thorax_input is (n, wing, actuator) row-major (mfi_sim.ros.conversions).
+    # ThoraxWingbeat.thorax_input is (n, wing, actuator) row-major (mfi_common.ros.conversions).
     thorax = np.array(
         [np.asarray(t['thorax'][k].thorax_input, float).reshape(n, 2, 2) for k in common]
     )
@@ -192,9 +192,10 @@ def maneuver_metrics(
     """
     target = np.asarray(target_rad, dtype=float)
     if target.shape != (3,) or not np.all(np.isfinite(target)):
-        raise ConfigError(f'target_rad: expected 3 finite angles [rad], found {target_rad!r}')
+        raise ControlConfigError(
+            f'target_rad: expected 3 finite angles [rad], found {target_rad!r}')
     if axis is not None and axis not in AXES:
-        raise ConfigError(f'axis: expected one of {AXES} or None, found {axis!r}')
+        raise ControlConfigError(f'axis: expected one of {AXES} or None, found {axis!r}')
     _thorax_layout_check(record)
     angles = record.truth[:, :3]
     if axis is None:

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .errors import ConfigError, ShapeError
+from .errors import ControlConfigError, ShapeError
 
 __all__ = [
     'CONTINUITY_MARGIN',
@@ -85,9 +85,10 @@ def step_metrics(
     """
     a = _series(angle_rad, 'angle_rad')
     if not (0.0 < settling_fraction < 1.0):
-        raise ConfigError(f'settling_fraction: must be in (0, 1), found {settling_fraction!r}')
+        raise ControlConfigError(
+            f'settling_fraction: must be in (0, 1), found {settling_fraction!r}')
     if not np.isfinite(target_rad):
-        raise ConfigError(f'target_rad: must be finite, found {target_rad!r}')
+        raise ControlConfigError(f'target_rad: must be finite, found {target_rad!r}')
     if unwrap:
         a = np.unwrap(a)
     a0 = float(a[0]) if initial_rad is None else float(initial_rad)
@@ -98,7 +99,7 @@ def step_metrics(
             a0 = float(a0 + 2.0 * np.pi * np.round((a[0] - a0) / (2 * np.pi)))
     step = target_rad - a0
     if step == 0.0:
-        raise ConfigError('target_rad: equals the initial value, the step size is zero')
+        raise ControlConfigError('target_rad: equals the initial value, the step size is zero')
     band = settling_fraction * abs(step)
     outside = np.abs(a - target_rad) > band
     if not outside[-1]:
@@ -165,7 +166,7 @@ def thorax_continuity(thorax_input_uNm: np.ndarray, margin: float = CONTINUITY_M
         Tolerance factor (>= 1).
     """
     if not (np.isfinite(margin) and margin >= 1.0):
-        raise ConfigError(f'margin: must be finite and >= 1, found {margin!r}')
+        raise ControlConfigError(f'margin: must be finite and >= 1, found {margin!r}')
     u = _thorax(thorax_input_uNm)
     if u.shape[0] < 2:
         raise ShapeError('thorax samples: continuity needs at least 2 wingbeats')
@@ -214,7 +215,7 @@ def maneuver_report(
     if ang.ndim != 2 or ang.shape[1] != 3:
         raise ShapeError(f'angles_rad: expected (K, 3), found {ang.shape}')
     if axis not in (0, 1, 2):
-        raise ConfigError(f'axis: expected 0, 1 or 2, found {axis!r}')
+        raise ControlConfigError(f'axis: expected 0, 1 or 2, found {axis!r}')
     target = np.asarray(target_rad, dtype=float)
     report: dict = {'name': name, 'n_wingbeats': int(ang.shape[0]), 'axis': int(axis)}
     report['step'] = step_metrics(ang[:, axis], float(target[axis]))

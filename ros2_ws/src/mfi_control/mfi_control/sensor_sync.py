@@ -12,9 +12,10 @@ from collections.abc import Callable
 import numpy as np
 from rclpy.node import Node
 
+from mfi_common import topics
+from mfi_common.ros import conversions as conv
+from mfi_common.ros import qos
 from mfi_msgs.msg import CompassReading, HalteresReading, OcelliReading
-from mfi_sim.ros import conversions as conv
-from mfi_sim.ros import qos, topics
 
 #: Incomplete wingbeats kept before the oldest is dropped (a sensor died or restarted).
 MAX_PENDING_WINGBEATS = 64

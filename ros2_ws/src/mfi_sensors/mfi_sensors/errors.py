@@ -13,11 +13,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 
-class SensorConfigError(ValueError):
+class MfiSensorsError(ValueError):
+    """Root of every error raised by mfi_sensors."""
+
+
+class SensorConfigError(MfiSensorsError):
     """A sensor configuration field lies outside its allowed range."""
 
 
-class SensorInputError(ValueError):
+class SensorInputError(MfiSensorsError):
     """Sample arrays handed to a sensor are malformed (shape) or non-finite."""
 
 

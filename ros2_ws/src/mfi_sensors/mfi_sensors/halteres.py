@@ -48,7 +48,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mfi_sim.kinematics import WINGBEAT_FREQUENCY_HZ
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 
 from .errors import (
     SensorConfigError,

@@ -5,13 +5,13 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from mfi_common import topics
+from mfi_common.ros import conversions as conv
+from mfi_common.ros.params import declare
+from mfi_common.ros.runner import main_for
 from mfi_msgs.msg import HalteresReading
 from mfi_sensors.halteres import Halteres, HalteresConfig
 from mfi_sensors.sensor_node import SensorNode
-from mfi_sim.ros import conversions as conv
-from mfi_sim.ros import topics
-from mfi_sim.ros.params import declare
-from mfi_sim.ros.runner import main_for
 
 
 class HalteresNode(SensorNode):

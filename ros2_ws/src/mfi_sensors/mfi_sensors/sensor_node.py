@@ -15,14 +15,15 @@ from typing import Any
 import numpy as np
 from rclpy.node import Node
 
+from mfi_common import topics
+from mfi_common.ros import conversions as conv
+from mfi_common.ros import qos
+from mfi_common.ros.barrier import ReadyReporter
+from mfi_common.ros.params import declare
 from mfi_msgs.msg import PlantWingbeat
 from mfi_sensors.errors import SensorInputError
 from mfi_sensors.noise import NoiseModel
 from mfi_sensors.suite import sensor_generator
-from mfi_sim.ros import conversions as conv
-from mfi_sim.ros import qos, topics
-from mfi_sim.ros.barrier import ReadyReporter
-from mfi_sim.ros.params import declare
 
 
 class SensorNode(Node):

@@ -10,16 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mfi_sim.kinematics import WINGBEAT_FREQUENCY_HZ
-
-try:  # the plant core's rotation helpers, when present (one rotation module for the project)
-    from mfi_sim.rotation import expm_so3 as _expm
-except ImportError:  # pragma: no cover - only while mfi_sim is not on the path
-    from scipy.spatial.transform import Rotation as _Rotation
-
-    def _expm(w: ArrayLike) -> NDArray[np.float64]:
-        return _Rotation.from_rotvec(np.asarray(w, dtype=float)).as_matrix()
-
+from mfi_common.rotation import expm_so3 as _expm
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 
 # Flapping-induced pitch-rate oscillation of the synthetic runs [rad/s] at f and 2 f: about 30 and
 # 10 rad/s make a +-2 deg pitch wobble per beat, the size the paper's Fig. 9 (centre) shows

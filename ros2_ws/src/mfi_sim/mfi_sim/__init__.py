@@ -1,6 +1,6 @@
 """MFI plant core: rigid body, thorax, wing kinematics and quasi-steady aerodynamics (ROS-free).
 
-Import the modules you need (``mfi_sim.plant``, ``mfi_sim.rotation`` ...); this package file stays
+Import the modules you need (``mfi_sim.plant``, ``mfi_sim.trim`` ...); this package file stays
 light so that importing ``mfi_sim`` neither compiles numba kernels nor reads data files.
 """
 
@@ -12,6 +12,5 @@ __all__ = [
     'maps',
     'params',
     'plant',
-    'rotation',
     'thorax',
 ]

@@ -24,9 +24,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-#: Nominal wingbeat frequency [Hz] (paper Secs. I and IV: the MFI flaps at 150 Hz). The one
-#: definition: every default frequency of the stack refers to it.
-WINGBEAT_FREQUENCY_HZ = 150.0
 # Eq. 11 coefficients of g(theta) [dimensionless; paper, Sec. V].
 G_HALF = 0.3
 G_THREE_HALF = 0.1

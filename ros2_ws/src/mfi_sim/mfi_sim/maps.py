@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .kinematics import WINGBEAT_FREQUENCY_HZ
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
+
 from .params import PlantConfig
 from .plant import BatchPlant
 

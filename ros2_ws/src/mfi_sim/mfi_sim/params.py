@@ -1,7 +1,8 @@
 """Frozen parameter dataclasses of the plant, validated at construction.
 
 Units are SI unless a field name says otherwise; the thorax uses mg, mm, ms (see ``thorax.py``).
-Every invalid value raises :class:`~mfi_sim.errors.ConfigError` naming the field and the range.
+Every invalid value raises :class:`~mfi_sim.errors.PlantConfigError` naming the field and the
+range.
 """
 
 from __future__ import annotations
@@ -13,8 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ConfigError
-from .kinematics import WINGBEAT_FREQUENCY_HZ
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
+
+from .errors import PlantConfigError
 
 Matrix3 = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
 Matrix2 = tuple[tuple[float, float], tuple[float, float]]
@@ -31,24 +33,24 @@ MIN_STEPS_PER_WINGBEAT = 100
 def _finite(name: str, value: object) -> np.ndarray:
     a = np.asarray(value, dtype=float)
     if not np.all(np.isfinite(a)):
-        raise ConfigError(f'{name} must be finite (no NaN or inf), got {value!r}')
+        raise PlantConfigError(f'{name} must be finite (no NaN or inf), got {value!r}')
     return a
 
 
 def _positive(name: str, value: float) -> None:
     _finite(name, value)
     if not value > 0.0:
-        raise ConfigError(f'{name} must be > 0, got {value!r}')
+        raise PlantConfigError(f'{name} must be > 0, got {value!r}')
 
 
 def _spd(name: str, value: object, n: int) -> np.ndarray:
     a = _finite(name, value)
     if a.shape != (n, n):
-        raise ConfigError(f'{name} must have shape ({n}, {n}), got {a.shape}')
+        raise PlantConfigError(f'{name} must have shape ({n}, {n}), got {a.shape}')
     if not np.allclose(a, a.T, rtol=1e-12, atol=0.0):
-        raise ConfigError(f'{name} must be symmetric, got {a.tolist()}')
+        raise PlantConfigError(f'{name} must be symmetric, got {a.tolist()}')
     if np.min(np.linalg.eigvalsh(a)) <= 0.0:
-        raise ConfigError(
+        raise PlantConfigError(
             f'{name} must be positive definite (all eigenvalues > 0), got {a.tolist()}'
         )
     return a
@@ -96,7 +98,7 @@ class BodyParams:
         _spd('body.inertia_kg_m2', self.inertia_kg_m2, 3)
         h = _finite('body.hinge_left_m', self.hinge_left_m)
         if h.shape != (3,):
-            raise ConfigError(f'body.hinge_left_m must have 3 entries, got shape {h.shape}')
+            raise PlantConfigError(f'body.hinge_left_m must have 3 entries, got shape {h.shape}')
 
 
 @dataclass(frozen=True)
@@ -127,7 +129,7 @@ class ThoraxParams:
         _spd('thorax.K0_uNm_rad', self.K0_uNm_rad, 2)
         T = _finite('thorax.T0', self.T0)
         if T.shape != (2, 2) or abs(np.linalg.det(T)) < 1e-12:
-            raise ConfigError(f'thorax.T0 must be an invertible 2x2 matrix, got {T.tolist()}')
+            raise PlantConfigError(f'thorax.T0 must be an invertible 2x2 matrix, got {T.tolist()}')
         _positive('thorax.input_limit_uNm', self.input_limit_uNm)
 
 
@@ -185,16 +187,16 @@ class AeroParams:
         _finite('aero.r1', self.r1)
         _finite('aero.r2', self.r2)
         if not 0.0 < self.r1 < 1.0:
-            raise ConfigError(f'aero.r1 must be in (0, 1), got {self.r1!r}')
+            raise PlantConfigError(f'aero.r1 must be in (0, 1), got {self.r1!r}')
         # A planform with positive chord needs r1^2 < r2^2 < r1 (beta-distribution moments).
         if not self.r1 < self.r2 < math.sqrt(self.r1):
-            raise ConfigError(
+            raise PlantConfigError(
                 f'aero.r2 must be in (r1, sqrt(r1)) = ({self.r1}, {math.sqrt(self.r1):.4f}), '
                 f'got {self.r2!r}'
             )
         _finite('aero.rotation_axis_chord_fraction', self.rotation_axis_chord_fraction)
         if not 0.0 <= self.rotation_axis_chord_fraction <= 1.0:
-            raise ConfigError(
+            raise PlantConfigError(
                 'aero.rotation_axis_chord_fraction must be in [0, 1], '
                 f'got {self.rotation_axis_chord_fraction!r}'
             )
@@ -216,9 +218,9 @@ class NumericsParams:
     def __post_init__(self) -> None:
         n = self.steps_per_wingbeat
         if isinstance(n, bool) or not isinstance(n, int | np.integer):
-            raise ConfigError(f'numerics.steps_per_wingbeat must be an integer, got {n!r}')
+            raise PlantConfigError(f'numerics.steps_per_wingbeat must be an integer, got {n!r}')
         if n < MIN_STEPS_PER_WINGBEAT:
-            raise ConfigError(
+            raise PlantConfigError(
                 f'numerics.steps_per_wingbeat must be >= {MIN_STEPS_PER_WINGBEAT}, got {n}'
             )
 
@@ -239,7 +241,7 @@ class KinematicCommand:
     """One wingbeat's command: Eq. 11 parameters and the wingbeat frequency.
 
     ``gamma``, ``alpha_l``, ``alpha_r`` are saturated to [-1, 1] (docs/architecture.md);
-    ``frequency_hz`` must be finite and > 0. NaN anywhere raises ConfigError.
+    ``frequency_hz`` must be finite and > 0. NaN anywhere raises PlantConfigError.
     """
 
     gamma: float = 0.0

@@ -38,13 +38,14 @@ import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mfi_common.rotation import matrix_from_euler
+
 from . import aero as _aero
 from . import dynamics as _dynamics
 from .dynamics import FASTMATH, reorthonormalise, rkmk4_step
-from .errors import ConfigError
+from .errors import PlantConfigError
 from .kinematics import g_basis
 from .params import KinematicCommand, PlantConfig
-from .rotation import matrix_from_euler
 
 __all__ = [
     'BatchPlant',
@@ -453,7 +454,7 @@ def mean_euler_angles(R_samples: ArrayLike) -> NDArray[np.float64]:
     """
     R = np.asarray(R_samples, dtype=float)
     if R.ndim < 3 or R.shape[-2:] != (3, 3):
-        raise ConfigError(f'R_samples must have shape (..., n, 3, 3), got {R.shape}')
+        raise PlantConfigError(f'R_samples must have shape (..., n, 3, 3), got {R.shape}')
     lead = R.shape[:-3]
     flat = R.reshape(-1, *R.shape[-3:])
     out = np.array([_mean_euler_samples(np.ascontiguousarray(x)) for x in flat])
@@ -530,11 +531,11 @@ class WingbeatResult:
 
 def _check_rotation(name: str, R: NDArray) -> None:
     if not np.all(np.isfinite(R)):
-        raise ConfigError(f'{name} must be finite (no NaN or inf)')
+        raise PlantConfigError(f'{name} must be finite (no NaN or inf)')
     err = np.max(np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)))
     det = np.linalg.det(R)
     if err > 1e-6 or np.any(det <= 0.0):
-        raise ConfigError(
+        raise PlantConfigError(
             f'{name} must be a rotation matrix (|R^T R - I| <= 1e-6, det = +1), '
             f'got error {err:.3g}'
         )
@@ -551,12 +552,13 @@ class BatchPlant:
 
     def __init__(self, config: PlantConfig | None = None, n_insects: int = 1) -> None:
         if isinstance(n_insects, bool) or not isinstance(n_insects, int | np.integer):
-            raise ConfigError(f'n_insects must be an integer >= 1, got {n_insects!r}')
+            raise PlantConfigError(f'n_insects must be an integer >= 1, got {n_insects!r}')
         if n_insects < 1:
-            raise ConfigError(f'n_insects must be >= 1, got {n_insects}')
+            raise PlantConfigError(f'n_insects must be >= 1, got {n_insects}')
         self.config = config if config is not None else PlantConfig()
         if not isinstance(self.config, PlantConfig):
-            raise ConfigError(f'config must be a PlantConfig, got {type(self.config).__name__}')
+            raise PlantConfigError(
+                f'config must be a PlantConfig, got {type(self.config).__name__}')
         self.n_insects = int(n_insects)
         c = self.config
         self.steps_per_wingbeat = c.numerics.steps_per_wingbeat
@@ -615,9 +617,9 @@ class BatchPlant:
         )
         _check_rotation('R0', R)
         if not np.all(np.isfinite(W)):
-            raise ConfigError('omega0_rad_s must be finite (no NaN or inf)')
+            raise PlantConfigError('omega0_rad_s must be finite (no NaN or inf)')
         if thorax not in ('rest', 'keep', 'steady'):
-            raise ConfigError(f"thorax must be 'rest', 'keep' or 'steady', got {thorax!r}")
+            raise PlantConfigError(f"thorax must be 'rest', 'keep' or 'steady', got {thorax!r}")
         self._R[...] = R
         self._W[...] = W
         if thorax == 'rest':
@@ -658,7 +660,7 @@ class BatchPlant:
         for name, (v, shape) in arrays.items():
             a = np.broadcast_to(np.asarray(v, dtype=float), shape)
             if not np.all(np.isfinite(a)):
-                raise ConfigError(f'{name} must be finite (no NaN or inf)')
+                raise PlantConfigError(f'{name} must be finite (no NaN or inf)')
             vals[name] = a
         self._R[...] = R
         self._W[...] = vals['state.omega_rad_s']
@@ -674,14 +676,15 @@ class BatchPlant:
         if u.shape == (3,):
             u = np.broadcast_to(u, (N, 3))
         if u.shape != (N, 3):
-            raise ConfigError(
+            raise PlantConfigError(
                 f'commands must have shape ({N}, 3) (gamma, alpha_l, alpha_r), got {u.shape}'
             )
         if not np.all(np.isfinite(u)):
-            raise ConfigError('commands (gamma, alpha_l, alpha_r) must be finite (no NaN or inf)')
+            raise PlantConfigError(
+                'commands (gamma, alpha_l, alpha_r) must be finite (no NaN or inf)')
         f = np.broadcast_to(np.asarray(frequency_hz, dtype=float), (N,))
         if not np.all(np.isfinite(f)) or np.any(f <= 0.0):
-            raise ConfigError(
+            raise PlantConfigError(
                 f'frequency_hz must be finite and > 0, got {np.asarray(frequency_hz)}'
             )
         cmd = np.empty((N, 4))
@@ -792,9 +795,9 @@ class Plant:
     ) -> None:
         """See :meth:`BatchPlant.reset` (R0 (3, 3), omega0_rad_s (3,))."""
         if R0 is not None and np.asarray(R0).shape != (3, 3):
-            raise ConfigError(f'R0 must have shape (3, 3), got {np.asarray(R0).shape}')
+            raise PlantConfigError(f'R0 must have shape (3, 3), got {np.asarray(R0).shape}')
         if omega0_rad_s is not None and np.asarray(omega0_rad_s).shape != (3,):
-            raise ConfigError(
+            raise PlantConfigError(
                 f'omega0_rad_s must have shape (3,), got {np.asarray(omega0_rad_s).shape}'
             )
         self._batch.reset(R0, omega0_rad_s, thorax)
@@ -819,7 +822,7 @@ class Plant:
     def step_wingbeat(self, cmd: KinematicCommand, record: bool = True) -> WingbeatResult:
         """Advance one wingbeat with the command held over it."""
         if not isinstance(cmd, KinematicCommand):
-            raise ConfigError(f'cmd must be a KinematicCommand, got {type(cmd).__name__}')
+            raise PlantConfigError(f'cmd must be a KinematicCommand, got {type(cmd).__name__}')
         c = np.array([[cmd.gamma, cmd.alpha_l, cmd.alpha_r, cmd.frequency_hz]])
         r = self._batch._step(c, record)
         return WingbeatResult(

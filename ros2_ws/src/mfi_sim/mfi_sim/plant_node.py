@@ -26,6 +26,19 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from mfi_common import topics
+from mfi_common.ros import conversions as conv
+from mfi_common.ros import qos
+from mfi_common.ros.barrier import (
+    ReadyBarrier,
+    declare_expected_subscribers,
+    steady_clock,
+    subscribers_needed,
+)
+from mfi_common.ros.params import ParameterError, declare
+from mfi_common.ros.runner import main_for
+from mfi_common.rotation import euler_from_matrix, matrix_from_euler
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_msgs.msg import (
     CompassReading,
     HalteresReading,
@@ -37,7 +50,6 @@ from mfi_msgs.msg import (
 )
 from mfi_msgs.srv import ResetPlant
 from mfi_sim.kinematics import (
-    WINGBEAT_FREQUENCY_HZ,
     desired_angles,
     g_basis,
     wing_coefficients,
@@ -45,17 +57,6 @@ from mfi_sim.kinematics import (
 from mfi_sim.params import KinematicCommand as CoreCommand
 from mfi_sim.params import NumericsParams, PlantConfig
 from mfi_sim.plant import Plant
-from mfi_sim.ros import conversions as conv
-from mfi_sim.ros import qos, topics
-from mfi_sim.ros.barrier import (
-    ReadyBarrier,
-    declare_expected_subscribers,
-    steady_clock,
-    subscribers_needed,
-)
-from mfi_sim.ros.params import ParameterError, declare
-from mfi_sim.ros.runner import main_for
-from mfi_sim.rotation import euler_from_matrix, matrix_from_euler
 from mfi_sim.trim import hover_rate_offset
 
 #: Exit status when the run ends because the graph went silent (liveness) or never became ready.

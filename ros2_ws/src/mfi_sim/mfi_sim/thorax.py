@@ -24,7 +24,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import linalg, optimize
 
-from .kinematics import WINGBEAT_FREQUENCY_HZ, corner_parameters, desired_motion
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
+
+from .kinematics import corner_parameters, desired_motion
 
 # Wingbeat frequency of the paper [Hz] and in thorax units [rad/ms] (Eq. 10: w = 2 pi 150 rad/s).
 F_PAPER_HZ = WINGBEAT_FREQUENCY_HZ

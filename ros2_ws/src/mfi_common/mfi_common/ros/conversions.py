@@ -15,6 +15,8 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, Quaternion, TwistStamped
 
+from mfi_common.errors import MfiCommonError
+from mfi_common.timing import NS_PER_S
 from mfi_msgs.msg import (
     CompassReading,
     HalteresReading,
@@ -25,13 +27,12 @@ from mfi_msgs.msg import (
     TruthState,
 )
 
-NS_PER_S = 1_000_000_000
 #: Frame ids (REP 103 names): the fixed frame and the body frame at the centre of mass.
 FIXED_FRAME = 'world'
 BODY_FRAME = 'base_link'
 
 
-class MessageError(ValueError):
+class MessageError(MfiCommonError):
     """A message that cannot be used: wrong sizes, non-finite values, out-of-range parameters."""
 
 

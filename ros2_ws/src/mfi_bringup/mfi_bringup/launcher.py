@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import importlib
 import json
 import os
 import signal
@@ -40,6 +41,9 @@ from typing import Any
 
 import yaml
 
+from mfi_common import topics
+from mfi_common.node_spec import NodeSpec
+
 from . import fastdds_shm
 
 ROOT = Path(__file__).resolve().parents[4] if 'ros2_ws' in Path(__file__).parts else Path.cwd()
@@ -47,26 +51,54 @@ ROOT = Path(__file__).resolve().parents[4] if 'ros2_ws' in Path(__file__).parts 
 STOP_GRACE_S = (10.0, 5.0)
 #: How often the launcher checks its processes [s] (a bounded wait on the plant, not a sleep).
 POLL_S = 0.1
-PLANT = 'plant'
 #: Fast DDS profile for runs across hosts: UDPv4 only (no shared memory between namespaces).
 UDP_ONLY_PROFILE = Path(__file__).with_name('data') / 'fastdds_udp_only.xml'
 RECORDER = 'recorder'
 
-#: Node classes that can be composed into one process: (package, executable) -> module:Class.
-COMPOSABLE = {
-    ('mfi_sim', 'plant_node'): 'mfi_sim.plant_node:PlantNode',
-    ('mfi_sim', 'recorder_node'): 'mfi_sim.recorder_node:RecorderNode',
-    ('mfi_sim', 'bag_replay_node'): 'mfi_sim.bag_replay_node:BagReplayNode',
-    ('mfi_sensors', 'ocelli_node'): 'mfi_sensors.ocelli_node:OcelliNode',
-    ('mfi_sensors', 'compass_node'): 'mfi_sensors.compass_node:CompassNode',
-    ('mfi_sensors', 'halteres_node'): 'mfi_sensors.halteres_node:HalteresNode',
-    ('mfi_control', 'excitation_node'): 'mfi_control.excitation_node:ExcitationNode',
-    ('mfi_control', 'controller_node'): 'mfi_control.controller_node:ControllerNode',
-}
+#: The recorder the launcher adds to every recorded run.
+RECORDER_NODE = ('mfi_bringup', 'recorder_node')
 
 
-class LaunchError(ValueError):
+class MfiBringupError(ValueError):
+    """Root of every error raised by mfi_bringup."""
+
+
+class LaunchError(MfiBringupError):
     """A graph description that cannot be run (names the offending key)."""
+
+
+def node_spec(package: str, executable: str, where: str = 'nodes') -> NodeSpec:
+    """The NodeSpec a package declares for `executable` in its ``graph_nodes`` module."""
+    try:
+        declared = importlib.import_module(f'{package}.graph_nodes').NODES
+    except ModuleNotFoundError as exc:
+        if exc.name not in (package, f'{package}.graph_nodes'):
+            raise
+        raise LaunchError(f'{where}: package {package!r} declares no graph nodes '
+                          f'({package}.graph_nodes not found)') from None
+    for spec in declared:
+        if spec.executable == executable:
+            return spec
+    known = ', '.join(sorted(s.executable for s in declared))
+    raise LaunchError(f'{where}: {package} has no node executable {executable!r}; it has: {known}')
+
+
+def _specs(config: dict[str, Any]) -> dict[str, NodeSpec]:
+    """The NodeSpec of every node of the graph, by node name."""
+    out = {}
+    for name, node in config['nodes'].items():
+        if not isinstance(node, dict) or 'package' not in node or 'executable' not in node:
+            raise LaunchError(f'nodes.{name}: needs "package" and "executable"')
+        out[name] = node_spec(node['package'], node['executable'], f'nodes.{name}')
+    return out
+
+
+def _time_owner_name(specs: dict[str, NodeSpec]) -> str:
+    owners = [n for n, s in specs.items() if s.owns_time]
+    if len(owners) != 1:
+        raise LaunchError('nodes: a graph needs exactly one node that owns time (the plant or a '
+                          f'driver such as bag_replay_node); it has {len(owners)}: {owners}')
+    return owners[0]
 
 
 @dataclass
@@ -124,41 +156,28 @@ def _reserve_domain(stack: contextlib.ExitStack, wanted: int | None = None) -> i
 def node_parameters(config: dict[str, Any], bag: Path | None) -> dict[str, dict[str, Any]]:
     """Every node's ROS parameters, with the run-level settings filled in."""
     run = config.get('run', {}) or {}
-    nodes = config['nodes']
-    if PLANT not in nodes and not any(
-        n.get('executable') == 'bag_replay_node' for n in nodes.values()
-    ):
-        raise LaunchError('nodes: a graph needs a "plant" node (or a driver that owns time)')
+    specs = _specs(config)
+    owner = _time_owner_name(specs)
     params: dict[str, dict[str, Any]] = {}
     seed = int(run.get('seed', 0))
-    for name, spec in nodes.items():
-        if not isinstance(spec, dict) or 'package' not in spec or 'executable' not in spec:
-            raise LaunchError(f'nodes.{name}: needs "package" and "executable"')
-        p = dict(spec.get('parameters') or {})
-        p.setdefault('use_sim_time', name != PLANT and spec['executable'] != 'bag_replay_node')
-        if spec['executable'] in (
-            'ocelli_node',
-            'compass_node',
-            'halteres_node',
-            'excitation_node',
-        ):
+    for name, node in config['nodes'].items():
+        spec = specs[name]
+        p = dict(node.get('parameters') or {})
+        p.setdefault('use_sim_time', not spec.owns_time)
+        if spec.seeded:
             p.setdefault('seed', seed)
         params[name] = p
     if bag is not None:
+        specs[RECORDER] = node_spec(*RECORDER_NODE)
         params[RECORDER] = {
             'use_sim_time': True,
             'output': str(bag),
             'storage': (config.get('record') or {}).get('storage', 'mcap'),
         }
-    others = [n for n in params if n != PLANT]
-    owner = (
-        PLANT
-        if PLANT in params
-        else next(n for n, s in nodes.items() if s['executable'] == 'bag_replay_node')
-    )
+    others = [n for n in params if n != owner]
     p = params[owner]
     p.setdefault('wait_for', others if others else [''])
-    if owner == PLANT:
+    if specs[owner].plant:
         p.setdefault('mode', run.get('mode', 'lockstep'))
         p.setdefault('real_time_factor', float(run.get('real_time_factor', 1.0)))
         p.setdefault('num_wingbeats', int(run.get('num_wingbeats', 100)))
@@ -173,48 +192,33 @@ def node_parameters(config: dict[str, Any], bag: Path | None) -> dict[str, dict[
         if 'angular_velocity' in init:
             p.setdefault('initial.angular_velocity', [float(v) for v in init['angular_velocity']])
     sp = config.get('setpoint') or {}
-    for name, spec in nodes.items():
-        if spec['executable'] == 'controller_node':
+    for name, spec in specs.items():
+        if spec.setpoint:
             for key in ('roll', 'pitch', 'yaw'):
                 if key in sp:
                     params[name].setdefault(f'setpoint.{key}', float(sp[key]))
-    executables = {name: spec['executable'] for name, spec in nodes.items()}
-    if bag is not None:
-        executables[RECORDER] = 'recorder_node'
-    expected = expected_subscribers(executables, params)
+    expected = expected_subscribers(specs, params)
     for p in params.values():
         p.setdefault('expected_subscribers', list(expected) or [''])
     return params
 
 
 def _recorded_topics(p: dict[str, Any]) -> list[str]:
-    from . import bags
-    from .ros import topics
-
-    names = p.get('topics') or [t for t in bags.TOPIC_TYPES if t != topics.READY]
+    names = p.get('topics') or [t for t in topics.TOPIC_TYPES if t != topics.READY]
     return [n.split(':', 1)[0] for n in names]
 
 
-def expected_subscribers(executables: dict[str, str],
+def expected_subscribers(specs: dict[str, NodeSpec],
                          params: dict[str, dict[str, Any]]) -> list[str]:
     """'topic=count' for every data topic: how many subscriptions the graph will have on it.
 
     Each node's publishers wait for that many matches before reporting ready (barrier.py): the
-    launcher knows the whole graph, while a node's own view of it can lag, across hosts most.
+    launcher knows the whole graph (from each package's NodeSpecs), while a node's own view of it
+    can lag, across hosts most.
     """
-    from .ros import topics
-
-    subscribes = {
-        'ocelli_node': [topics.PLANT_WINGBEAT], 'compass_node': [topics.PLANT_WINGBEAT],
-        'halteres_node': [topics.PLANT_WINGBEAT],
-        'controller_node': list(topics.SENSOR_TOPICS),
-        'excitation_node': list(topics.SENSOR_TOPICS),
-        'plant_node': [topics.COMMAND], 'bag_replay_node': [topics.COMMAND],
-    }
     counts: dict[str, int] = {}
-    for name, exe in executables.items():
-        names = (_recorded_topics(params.get(name, {})) if exe == 'recorder_node'
-                 else subscribes.get(exe, []))
+    for name, spec in specs.items():
+        names = _recorded_topics(params.get(name, {})) if spec.records else spec.subscribes
         for topic in names:
             key = topic.strip('/')
             counts[key] = counts.get(key, 0) + 1
@@ -264,7 +268,7 @@ def _commands(config: dict[str, Any], params_file: Path, bag: Path | None) -> di
     hosts = _hosts(config)
     if bag is not None:
         rec = config.get('record') or {}
-        nodes[RECORDER] = {'package': 'mfi_sim', 'executable': 'recorder_node',
+        nodes[RECORDER] = {'package': RECORDER_NODE[0], 'executable': RECORDER_NODE[1],
                            'host': rec.get('host')}
     for name, spec in nodes.items():
         host = spec.get('host')
@@ -277,13 +281,9 @@ def _commands(config: dict[str, Any], params_file: Path, bag: Path | None) -> di
     if composition == 'composed':
         if hosts:
             raise LaunchError('run.composition: composed runs in one process on one host')
-        specs = []
-        for name, spec in nodes.items():
-            key = (spec['package'], spec['executable'])
-            if key not in COMPOSABLE:
-                raise LaunchError(f'nodes.{name}: {key} cannot be composed')
-            specs.append(f'{name}={COMPOSABLE[key]}')
-        return {'composed': Process([sys.executable, '-m', 'mfi_sim.ros.compose', *specs,
+        specs = [f"{name}={node_spec(n['package'], n['executable'], f'nodes.{name}').factory}"
+                 for name, n in nodes.items()]
+        return {'composed': Process([sys.executable, '-m', 'mfi_bringup.compose', *specs,
                                      *ros_args])}
     if composition != 'separate':
         raise LaunchError(f'run.composition: {composition!r} is not separate or composed')
@@ -317,10 +317,8 @@ def _time_owner(config: dict[str, Any], procs: dict[str, subprocess.Popen]) -> s
     """The process whose end ends the run: the plant (or a driver that owns time)."""
     if 'composed' in procs:
         return 'composed'
-    if PLANT in procs:
-        return PLANT
-    return next((n for n, s in config['nodes'].items()
-                 if s['executable'] == 'bag_replay_node' and n in procs), None)
+    owner = _time_owner_name(_specs(config))
+    return owner if owner in procs else None
 
 
 #: Linux prctl option: deliver a signal to this process when its parent dies.
@@ -331,7 +329,7 @@ def _prepare_child() -> None:  # pragma: no cover - runs in the child before exe
     """preexec_fn: a node gets SIGTERM if the launcher dies (even by SIGKILL), so no graph is
     left running on a released domain to talk into the next run's. SIGINT, the launcher's stop
     signal, is given back its default: a launcher started as a background job (no job control)
-    has it ignored, and its nodes would inherit that (mfi_sim.ros.runner keeps an ignored SIGINT
+    has it ignored, and its nodes would inherit that (mfi_common.ros.runner keeps an ignored SIGINT
     ignored)."""
     import ctypes
 

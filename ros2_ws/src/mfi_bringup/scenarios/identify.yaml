@@ -23,7 +23,7 @@ nodes:
     executable: excitation_node
     parameters: {kind: random, distribution: uniform, amplitude: [0.02, 0.02, 0.02], hold_wingbeats: 3}
   recorder:
-    package: mfi_sim
+    package: mfi_bringup
     executable: recorder_node
     parameters:
       topics: [mfi/sensors/ocelli, mfi/sensors/compass, mfi/sensors/halteres, mfi/command,

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8" ?>
-<!-- Runs across hosts (mfi_sim.launcher): UDPv4 only, so data never crosses between network
+<!-- Runs across hosts (mfi_bringup.launcher): UDPv4 only, so data never crosses between network
      namespaces of one machine through shared memory; discovery goes over the hosts' link. -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>

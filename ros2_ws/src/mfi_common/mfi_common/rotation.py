@@ -12,7 +12,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import ConfigError
+from .errors import MfiCommonError
+
+
+class AngleError(MfiCommonError):
+    """An angle that is not a finite number [rad]."""
 
 
 def hat(w: ArrayLike) -> NDArray[np.float64]:
@@ -80,7 +84,7 @@ def matrix_from_euler(roll: float, pitch: float, yaw: float) -> NDArray[np.float
     """``R = Rz(yaw) Ry(pitch) Rx(roll)`` (intrinsic Z-Y-X), angles in rad, shape (3, 3)."""
     for name, v in (('roll', roll), ('pitch', pitch), ('yaw', yaw)):
         if not np.isfinite(v):
-            raise ConfigError(f'{name} must be a finite angle in rad, got {v!r}')
+            raise AngleError(f'{name} must be a finite angle in rad, got {v!r}')
     return rot_z(yaw) @ rot_y(pitch) @ rot_x(roll)
 
 

@@ -15,8 +15,10 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
 
+from mfi_common.errors import MfiCommonError
 
-class ParameterError(ValueError):
+
+class ParameterError(MfiCommonError):
     """An invalid node parameter: the message names the parameter and the allowed values."""
 
 

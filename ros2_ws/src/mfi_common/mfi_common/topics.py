@@ -1,7 +1,10 @@
-"""Topic and service names of the graph (relative, so namespaces and remaps work).
+"""Topic and service names of the graph (relative, so namespaces and remaps work) and the message
+type of each topic.
 
-docs/interfaces.md is the contract; this module is its single definition in code.
+docs/interfaces.md is the contract; this module is its single definition in code (ROS-free).
 """
+
+from collections.abc import Mapping
 
 CLOCK = '/clock'  # rosgraph_msgs/Clock is global by ROS convention
 READY = '/mfi/ready'
@@ -18,3 +21,19 @@ SETPOINT = 'mfi/setpoint'  # mfi_msgs/AttitudeSetpoint -> controller
 RESET = 'mfi/plant/reset'  # mfi_msgs/srv/ResetPlant
 
 SENSOR_TOPICS = (OCELLI, COMPASS, HALTERES)
+
+#: Message type of every topic above (the names are relative; lookups strip '/').
+TOPIC_TYPES: Mapping[str, str] = {
+    CLOCK: 'rosgraph_msgs/msg/Clock',
+    READY: 'mfi_msgs/msg/Heartbeat',
+    COMMAND: 'mfi_msgs/msg/KinematicCommand',
+    PLANT_WINGBEAT: 'mfi_msgs/msg/PlantWingbeat',
+    THORAX: 'mfi_msgs/msg/ThoraxWingbeat',
+    TRUTH: 'mfi_msgs/msg/TruthState',
+    TRUTH_POSE: 'geometry_msgs/msg/PoseStamped',
+    TRUTH_TWIST: 'geometry_msgs/msg/TwistStamped',
+    OCELLI: 'mfi_msgs/msg/OcelliReading',
+    COMPASS: 'mfi_msgs/msg/CompassReading',
+    HALTERES: 'mfi_msgs/msg/HalteresReading',
+    SETPOINT: 'mfi_msgs/msg/AttitudeSetpoint',
+}

@@ -20,12 +20,12 @@ that reached it. The bag timestamp is the message's header stamp (sim time) when
 otherwise the latest /clock time, or the receive time before any /clock. The offered QoS profile
 of each topic's publishers (the named profile of qos.py) goes into the bag's metadata.
 
-Stops: SIGINT or SIGTERM ends the spin loop without an exception (mfi_sim.ros.runner), so no
+Stops: SIGINT or SIGTERM ends the spin loop without an exception (mfi_common.ros.runner), so no
 signal cuts a bag write in half; then `close()` (called by the runner before destroy_node, on a
 valid context, alone or composed) first takes every message still queued in the subscriptions,
 then closes the bag, so a stopped run keeps every message that reached the recorder. SIGKILL
-keeps every closed segment (mfi_sim.bags.BagWriter): at most two periods (2 flush_period_s of sim
-time) and at most flush_wall_period_s of wall time are lost.
+keeps every closed segment (mfi_common.bags.BagWriter): at most two periods (2 flush_period_s of
+sim time) and at most flush_wall_period_s of wall time are lost.
 
 Publishes a Heartbeat on /mfi/ready (latched) once every required subscription has matched a
 publisher, and again whenever that changes.
@@ -47,11 +47,12 @@ from rosbags.interfaces import (
     QosTime,
 )
 
+from mfi_common import bags, topics
+from mfi_common.ros import qos
+from mfi_common.ros.params import ParameterError, declare
+from mfi_common.ros.runner import main_for
+from mfi_common.timing import NS_PER_S
 from mfi_msgs.msg import Heartbeat
-from mfi_sim import bags
-from mfi_sim.ros import qos, topics
-from mfi_sim.ros.params import ParameterError, declare
-from mfi_sim.ros.runner import main_for
 
 NODE_NAME = 'recorder'
 #: Default recording: every topic of the graph but the start-up barrier (its latched heartbeats
@@ -69,8 +70,6 @@ DEFAULT_FLUSH_WALL_PERIOD_S = 1.0
 READY_CHECK_PERIOD_S = 0.05
 #: Upper bound of the flush periods [s]: one hour, far beyond any useful segment.
 MAX_PERIOD_S = 3600.0
-#: Nanoseconds per second.
-NS_PER_S = 1_000_000_000
 
 #: Named profile each stream's publishers offer (qos.py); anything else is per-wingbeat data.
 _STREAM_QOS = {
@@ -331,7 +330,7 @@ def _import_type(msgtype: str) -> type:
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point: `ros2 run mfi_sim recorder_node --ros-args -p output:=BAG`."""
+    """Entry point: `ros2 run mfi_bringup recorder_node --ros-args -p output:=BAG`."""
 
     return main_for(RecorderNode, args)
 

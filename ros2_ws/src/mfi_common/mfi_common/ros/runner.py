@@ -39,7 +39,7 @@ SPIN_TIMEOUT_S = 0.1
 #: Exit status for a configuration error (like a command-line usage error).
 EXIT_CONFIG_ERROR = 2
 #: Bound of a stop [s], from the request to the process's exit: below the launcher's SIGINT grace
-#: (mfi_sim.launcher.STOP_GRACE_S[0] = 10 s), so a hung node dumps its stacks before escalation.
+#: (mfi_bringup.launcher.STOP_GRACE_S[0] = 10 s), so a hung node dumps its stacks first.
 STOP_WATCHDOG_S = 8.0
 #: Bound of the executor's own shutdown [s] (it waits for callbacks in flight).
 EXECUTOR_SHUTDOWN_S = 2.0

@@ -1,6 +1,6 @@
 """Run several of our node classes in one process on one executor (composition, for speed).
 
-    python -m mfi_sim.ros.compose name=module:Class [name=module:Class ...] --ros-args ...
+    python -m mfi_bringup.compose name=module:Class [name=module:Class ...] --ros-args ...
 
 The same classes as the separate processes, the same parameters file (each node reads its own
 block by name), the same topics: only the transport changes (intra-process delivery still goes
@@ -13,7 +13,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-from .runner import run_nodes
+from mfi_common.ros.runner import run_nodes
 
 
 def _factory(spec: str):

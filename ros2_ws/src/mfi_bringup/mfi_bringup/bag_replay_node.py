@@ -39,6 +39,11 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
+from mfi_common import bags, topics
+from mfi_common.ros import qos
+from mfi_common.ros.params import ParameterError, declare
+from mfi_common.ros.runner import main_for
+from mfi_common.timing import NS_PER_S
 from mfi_msgs.msg import (
     CompassReading,
     HalteresReading,
@@ -46,10 +51,6 @@ from mfi_msgs.msg import (
     KinematicCommand,
     OcelliReading,
 )
-from mfi_sim import bags
-from mfi_sim.ros import qos, topics
-from mfi_sim.ros.params import ParameterError, declare
-from mfi_sim.ros.runner import main_for
 
 NODE_NAME = 'bag_replay'
 #: Exit status when a lockstep peer stops answering (liveness, issue 5 item 8).
@@ -67,8 +68,6 @@ MIN_TIMEOUT_S, MAX_TIMEOUT_S = 0.01, 3600.0
 MIN_RTF, MAX_RTF = 1e-3, 1e3
 #: Period of the supervision timer [s, wall]: barrier checks, liveness and pacing resolution.
 TICK_S = 0.005
-#: Nanoseconds per second.
-NS_PER_S = 1_000_000_000
 #: The replayed streams in publication order within a wingbeat, with their types.
 SENSORS = ((topics.OCELLI, OcelliReading), (topics.COMPASS, CompassReading),
            (topics.HALTERES, HalteresReading))
@@ -328,7 +327,7 @@ def _fq(name: str) -> str:
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point: `ros2 run mfi_sim bag_replay_node --ros-args -p bag:=BAG`."""
+    """Entry point: `ros2 run mfi_bringup bag_replay_node --ros-args -p bag:=BAG`."""
     return main_for(BagReplayNode, args)
 
 

@@ -35,7 +35,9 @@ from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from ruamel.yaml import YAML
 
-from mfi_sim.ros import topics
+from mfi_common import topics
+from mfi_common.errors import MfiCommonError
+from mfi_common.timing import NS_PER_S
 
 #: Our interface package; its .msg files are registered in the typestore.
 MSG_PACKAGE = 'mfi_msgs'
@@ -48,28 +50,13 @@ STORAGES: Mapping[str, StoragePlugin] = {
 }
 #: File suffix of each storage, as rosbag2 names them.
 STORAGE_SUFFIX: Mapping[str, str] = {'mcap': '.mcap', 'sqlite3': '.db3'}
-#: Nanoseconds per second.
-NS_PER_S = 1_000_000_000
 #: CDR encapsulation header length [bytes]: 2 bytes representation id + 2 bytes options.
 CDR_HEADER_BYTES = 4
 #: Representation ids of little- and big-endian plain CDR (the first two bytes of a payload).
 CDR_LE, CDR_BE = b'\x00\x01', b'\x00\x00'
 
-#: Message type of every topic of topics.py (the names there are relative; lookups strip '/').
-TOPIC_TYPES: Mapping[str, str] = {
-    topics.CLOCK: 'rosgraph_msgs/msg/Clock',
-    topics.READY: 'mfi_msgs/msg/Heartbeat',
-    topics.COMMAND: 'mfi_msgs/msg/KinematicCommand',
-    topics.PLANT_WINGBEAT: 'mfi_msgs/msg/PlantWingbeat',
-    topics.THORAX: 'mfi_msgs/msg/ThoraxWingbeat',
-    topics.TRUTH: 'mfi_msgs/msg/TruthState',
-    topics.TRUTH_POSE: 'geometry_msgs/msg/PoseStamped',
-    topics.TRUTH_TWIST: 'geometry_msgs/msg/TwistStamped',
-    topics.OCELLI: 'mfi_msgs/msg/OcelliReading',
-    topics.COMPASS: 'mfi_msgs/msg/CompassReading',
-    topics.HALTERES: 'mfi_msgs/msg/HalteresReading',
-    topics.SETPOINT: 'mfi_msgs/msg/AttitudeSetpoint',
-}
+#: Message type of every topic (one table, beside the names: mfi_common.topics).
+TOPIC_TYPES = topics.TOPIC_TYPES
 
 
 #: libyaml's safe dumper when PyYAML has it (it does on our wheels), else the Python one.
@@ -104,7 +91,7 @@ def _fast_rosbags_metadata():
     finally:
         writer_module.YAML = saved
 
-class BagError(ValueError):
+class BagError(MfiCommonError):
     """A bag that cannot be written or read as asked; the message says which and why."""
 
 
@@ -401,7 +388,7 @@ class BagWriter:
             'compression_mode': '',
             'files': [_file_entry(s) for s in segs] if lists else [],
             'custom_data': {
-                'writer': 'mfi_sim.bags.BagWriter',
+                'writer': 'mfi_common.bags.BagWriter',
                 'closed': 'true' if self._closed else 'false',
             },
             'ros_distro': 'rosbags',

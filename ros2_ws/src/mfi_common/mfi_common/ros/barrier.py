@@ -19,9 +19,10 @@ from collections.abc import Iterable
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
+from mfi_common import topics
 from mfi_msgs.msg import Heartbeat
 
-from . import qos, topics
+from . import qos
 
 #: How often endpoint matching is checked [s] (steady clock) until the node is ready.
 CHECK_PERIOD_S = 0.02

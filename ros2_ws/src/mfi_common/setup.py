@@ -1,0 +1,28 @@
+"""Build description of the mfi_common ament_python package (installed by colcon)."""
+
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'mfi_common'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={PACKAGE: []},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
+        ('share/' + PACKAGE, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='MFI flight stack maintainers',
+    maintainer_email='mfi.maintainers@example.org',
+    description=__doc__,
+    license='Apache-2.0',
+    extras_require={'test': ['pytest']},
+    entry_points={
+        'console_scripts': [
+        ],
+    },
+)
