@@ -36,9 +36,11 @@ import tempfile
 import time
 from pathlib import Path
 
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
+
 ROOT = Path(__file__).resolve().parents[1]
-# Real time: the paper's 150 Hz wingbeat.
-REAL_TIME_WINGBEATS_PER_S = 150.0
+# Real time: the nominal (paper's) wingbeat frequency.
+REAL_TIME_WINGBEATS_PER_S = WINGBEAT_FREQUENCY_HZ
 #: Targets of issue 5, item 11 [wingbeats/s] and the allowed ratio of (b) to (a).
 TARGET_GRAPH = 750.0
 TARGET_COMPOSED = 3750.0
@@ -85,7 +87,7 @@ def _bare_classes():
     n = NumericsParams().steps_per_wingbeat
     sensor_types = {topics.OCELLI: OcelliReading, topics.COMPASS: CompassReading,
                     topics.HALTERES: HalteresReading}
-    period_ns = round(conv.NS_PER_S / KinematicCommand.NOMINAL_FREQUENCY_HZ)
+    period_ns = round(conv.NS_PER_S / WINGBEAT_FREQUENCY_HZ)
 
     def sim_time(node_name: str) -> list:
         return [Parameter('use_sim_time', value=node_name != 'plant')]
@@ -98,9 +100,9 @@ def _bare_classes():
             self.num_wingbeats = num_wingbeats
             self.done_code = None
             eye = np.broadcast_to(np.eye(3), (n, 3, 3))
-            t = np.arange(1, n + 1) / n / KinematicCommand.NOMINAL_FREQUENCY_HZ
-            self.wb = conv.plant_wingbeat_msg(-1, 0, 150.0, 0.0, t, eye, np.zeros((n, 3)),
-                                              np.zeros(3), np.zeros(3))
+            t = np.arange(1, n + 1) / n / WINGBEAT_FREQUENCY_HZ
+            self.wb = conv.plant_wingbeat_msg(-1, 0, WINGBEAT_FREQUENCY_HZ, 0.0, t, eye,
+                                              np.zeros((n, 3)), np.zeros(3), np.zeros(3))
             z4 = np.zeros((n, 2, 2))
             self.thorax = conv.thorax_msg(0, 0, t, z4, z4, z4)
             self.truth, self.pose, self.twist = conv.truth_msgs(
@@ -200,7 +202,7 @@ def _bare_classes():
 
         def __init__(self) -> None:
             super().__init__('excitation', parameter_overrides=sim_time('excitation'))
-            self.cmd = conv.command_msg(0, (0.0, 0.0, 0.0), 150.0, 0)
+            self.cmd = conv.command_msg(0, (0.0, 0.0, 0.0), WINGBEAT_FREQUENCY_HZ, 0)
             self.pub = self.create_publisher(KinematicCommand, topics.COMMAND, qos.WINGBEAT_QOS)
             self.pending: dict[int, int] = {}
             subs = [self.create_subscription(cls, name, self._on_reading, qos.WINGBEAT_QOS)

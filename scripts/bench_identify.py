@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 
+from mfi_common.timing import wingbeat_period_s
 from mfi_control.identification import Segment, identify
 
 #: Issue 6 target: the fit of 10,000 wingbeats takes under one second.
@@ -29,7 +30,7 @@ def run(wingbeats: int = 10_000, segment_wingbeats: int = 20, seed: int = 0) -> 
         for _ in range(wingbeats // segment_wingbeats)
     ]
     t0 = time.perf_counter()
-    identify(segs, 1 / 150, None, True)
+    identify(segs, wingbeat_period_s(), None, True)
     return time.perf_counter() - t0
 
 

@@ -18,11 +18,12 @@ os.environ.setdefault('NUMBA_NUM_THREADS', '1')
 
 import numpy as np
 
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_sim.params import NumericsParams, PlantConfig
 from mfi_sim.plant import BatchPlant, KinematicCommand, Plant
 
-# Real time: the paper's 150 Hz wingbeat.
-REAL_TIME_WINGBEATS_PER_S = 150.0
+# Real time: the nominal (paper's) wingbeat frequency.
+REAL_TIME_WINGBEATS_PER_S = WINGBEAT_FREQUENCY_HZ
 
 
 def run(
@@ -46,10 +47,11 @@ def run(
     # Samples into fresh arrays, samples into reused arrays (out=, as the campaigns do), means.
     for name, record, reuse in (('fresh', True, False), ('reused', True, True),
                                 ('means', False, False)):
-        wb = batch.step_wingbeat(U[0], 150.0, record=record)
+        wb = batch.step_wingbeat(U[0], WINGBEAT_FREQUENCY_HZ, record=record)
         t0, c0 = time.perf_counter(), time.process_time()
         for k in range(batch_wingbeats):
-            wb = batch.step_wingbeat(U[k], 150.0, record=record, out=wb if reuse else None)
+            wb = batch.step_wingbeat(U[k], WINGBEAT_FREQUENCY_HZ, record=record,
+                                     out=wb if reuse else None)
         done = n_batch * batch_wingbeats
         out[f'batch_wb_s_{name}'] = done / (time.perf_counter() - t0)
         out[f'batch_cpu_wb_s_{name}'] = done / (time.process_time() - c0)

@@ -27,14 +27,19 @@ for _pkg in ('mfi_sensors', 'mfi_sim'):
     if _p not in sys.path:
         sys.path.insert(0, _p)
 
-from mfi_common.rotation import euler_from_matrix, matrix_from_euler  # noqa: E402
+from mfi_common.rotation import (  # noqa: E402
+    euler_from_matrix,
+    matrix_from_euler,
+    mean_euler_angles,
+)
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ  # noqa: E402
 from mfi_sensors.suite import SensorSuite, SensorSuiteConfig  # noqa: E402
 from mfi_sensors.synthetic import flapping_maneuver  # noqa: E402
 
 # Initial attitude of the open-loop plant run [rad]: a small tilt so roll and pitch move.
 PLANT_INITIAL_EULER_RAD = (np.deg2rad(5.0), np.deg2rad(-3.0), 0.0)
-# Wingbeat frequency of the runs [Hz] (paper).
-FREQUENCY_HZ = 150.0
+# Wingbeat frequency of the runs [Hz]: the nominal one.
+FREQUENCY_HZ = WINGBEAT_FREQUENCY_HZ
 
 
 def plot_sensors(
@@ -72,7 +77,8 @@ def plot_sensors(
     euler[:, 2] = np.unwrap(euler[:, 2])
     t_fine = (np.arange(K * n) + 1.0) / n  # [wingbeats]
     t_beat = np.arange(1, K + 1)  # each reading is available at the end of its wingbeat
-    mean_euler = euler.reshape(K, n, 3).mean(axis=1)
+    mean_euler = mean_euler_angles(R)
+    mean_euler[:, 2] = np.unwrap(mean_euler[:, 2])  # drawn over the unwrapped samples
     mean_om = om.mean(axis=1)
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), sharex=True)
     labels = (('roll', 'pitch', 'yaw'), ('$\\omega_x$', '$\\omega_y$', '$\\omega_z$'))

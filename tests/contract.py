@@ -16,14 +16,13 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
+from mfi_common.timing import NS_PER_S, WINGBEAT_FREQUENCY_HZ
+
 #: The sensor topics every wingbeat carries (relative names, as in mfi_common.topics).
 SENSOR_TOPICS = ('mfi/sensors/ocelli', 'mfi/sensors/compass', 'mfi/sensors/halteres')
-#: Nominal wingbeat frequency [Hz] (paper Sec. IV) when no command gives one.
-NOMINAL_FREQUENCY_HZ = 150.0
 #: Stamp tolerance [ns]: integer-ns stamps of k T round by at most 1 ns each, so consecutive ones
 #: differ from T by at most 2 ns.
 STAMP_TOLERANCE_NS = 2
-NS_PER_S = 1_000_000_000
 
 
 def _key(topic: str) -> str:
@@ -138,7 +137,7 @@ def check_driver_contract(
                     problems.append(f'wingbeat {k}: {topic} has non-finite {bad}')
     for k in indices:
         if k - 1 in stamps and k in stamps:
-            f = 1.0 / period_s if period_s else freq.get(k, NOMINAL_FREQUENCY_HZ)
+            f = 1.0 / period_s if period_s else freq.get(k, WINGBEAT_FREQUENCY_HZ)
             step = stamps[k] - stamps[k - 1]
             want = NS_PER_S / f
             if abs(step - want) > STAMP_TOLERANCE_NS:

@@ -10,12 +10,13 @@ import numpy as np
 import pytest
 
 from mfi_common import bags
+from mfi_common.timing import NS_PER_S, WINGBEAT_FREQUENCY_HZ
 from mfi_control.bag_dataset import BagDatasetError, load_bag
 from mfi_control.errors import IndexGapError, InsufficientDataError
 
 pytestmark = pytest.mark.core
 
-PERIOD_NS = round(1e9 / 150.0)
+PERIOD_NS = round(NS_PER_S / WINGBEAT_FREQUENCY_HZ)
 TOPICS = ('/mfi/sensors/ocelli', '/mfi/sensors/compass', '/mfi/sensors/halteres',
           '/mfi/command')
 
@@ -44,7 +45,8 @@ def _write(path: Path, y: np.ndarray, u: np.ndarray, *, skip: tuple[str, int] | 
         yk = y[k] if k >= 0 else np.zeros(6)
         msgs['/mfi/command'] = T['mfi_msgs/msg/KinematicCommand'](
             header=header(k), wingbeat_index=k + 1, gamma=float(u[k + 1, 0]),
-            alpha_l=float(u[k + 1, 1]), alpha_r=float(u[k + 1, 2]), frequency_hz=150.0)
+            alpha_l=float(u[k + 1, 1]), alpha_r=float(u[k + 1, 2]),
+            frequency_hz=WINGBEAT_FREQUENCY_HZ)
         msgs['/mfi/sensors/halteres'] = T['mfi_msgs/msg/HalteresReading'](
             header=header(k), wingbeat_index=k, raw=np.zeros(3),
             angular_velocity=Vector3(x=yk[3], y=yk[4], z=yk[5]))

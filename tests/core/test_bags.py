@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 
 from mfi_common import bags
+from mfi_common.timing import NS_PER_S, WINGBEAT_FREQUENCY_HZ
 
 pytestmark = pytest.mark.core
 
-PERIOD_NS = round(1e9 / 150.0)  # one wingbeat at the nominal 150 Hz [ns]
+PERIOD_NS = round(NS_PER_S / WINGBEAT_FREQUENCY_HZ)  # one wingbeat at the nominal 150 Hz [ns]
 SPLIT_NS = 10 * PERIOD_NS  # ten wingbeats per segment period (test choice)
 
 

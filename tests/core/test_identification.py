@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from mfi_common.timing import wingbeat_period_s
 from mfi_control.errors import (
     IndexGapError,
     InsufficientDataError,
@@ -23,7 +24,7 @@ from mfi_control.model_file import IdentifiedModel, load_model, save_model
 
 pytestmark = pytest.mark.core
 
-T = 1.0 / 150.0  # wingbeat period [s] (paper: 150 Hz)
+T = wingbeat_period_s()  # wingbeat period [s] at the nominal frequency
 
 
 def paper_structured_model() -> tuple[np.ndarray, np.ndarray]:

@@ -3,27 +3,32 @@
 import numpy as np
 import pytest
 
+from mfi_common.rotation import wrap_angle
+from mfi_common.timing import wingbeat_period_s
 from mfi_control.campaign import RigidBodySurrogate, simulate_closed_loop, truth_measurement
 from mfi_control.errors import (
+    ControlConfigError,
     ControllerInputError,
     GainError,
     ModelFileError,
+    ModelPeriodError,
     SetpointError,
     UncontrollableError,
 )
 from mfi_control.lqr import (
+    DEFAULT_Q_DIAG,
+    DEFAULT_R_DIAG,
     ControllerConfig,
     LqrController,
     design_lqr,
     riccati_residual,
-    wrap_angle,
 )
 from mfi_control.metrics import step_metrics
 from mfi_control.model_file import IdentifiedModel, load_model, save_model
 
 pytestmark = pytest.mark.core
 
-T = 1.0 / 150.0
+T = wingbeat_period_s()
 
 
 def structured_model():
@@ -110,6 +115,30 @@ def test_model_file_rejects_wrong_shape_nonfinite_uncontrollable(tmp_path):
     bad.write_text(text)
     with pytest.raises(ModelFileError, match='input_names'):
         load_model(bad)
+
+
+def test_default_weights_are_the_papers():
+    # Paper Sec. VII: Q = diag(10, 20, 20, 1, 1, 1), R = diag(1, 2, 5).
+    assert DEFAULT_Q_DIAG == (10.0, 20.0, 20.0, 1.0, 1.0, 1.0)
+    assert DEFAULT_R_DIAG == (1.0, 2.0, 5.0)
+
+
+def test_controller_refuses_a_model_identified_at_another_wingbeat_period():
+    A, B = structured_model()
+    at_100_hz = IdentifiedModel(A=A, B=B, wingbeat_period_s=1.0 / 100.0)
+    with pytest.raises(ModelPeriodError, match=r'0\.01 s, expected 0\.00666.* 150 Hz'):
+        LqrController.from_model(at_100_hz)  # the default config runs at the nominal 150 Hz
+    at_150_hz = IdentifiedModel(A=A, B=B, wingbeat_period_s=1.0 / 150.0)
+    controller, _ = LqrController.from_model(at_150_hz)
+    np.testing.assert_allclose(controller.K, design_lqr(A, B).K)
+    # A controller configured for 100 Hz takes the 100 Hz model and refuses the 150 Hz one.
+    LqrController.from_model(at_100_hz, config=ControllerConfig(frequency_hz=100.0))
+    with pytest.raises(ModelPeriodError, match='1 / 100 Hz'):
+        LqrController.from_model(at_150_hz, config=ControllerConfig(frequency_hz=100.0))
+    # A period from integer-nanosecond stamps (6666667 ns) is the same period.
+    LqrController.from_model(IdentifiedModel(A=A, B=B, wingbeat_period_s=6_666_667e-9))
+    with pytest.raises(ControlConfigError, match='frequency_hz'):
+        ControllerConfig(frequency_hz=0.0)
 
 
 def test_error_saturation_is_plain_lqr_for_small_errors():

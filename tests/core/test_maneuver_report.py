@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from mfi_common.timing import wingbeat_period_s
 from mfi_control.errors import ControlConfigError, ShapeError
 from mfi_control.maneuver_report import (
     ManeuverRecord,
@@ -17,7 +18,7 @@ from mfi_control.maneuver_report import (
 
 pytestmark = pytest.mark.core
 
-T = 1.0 / 150.0
+T = wingbeat_period_s()
 N_SAMPLES = 100
 
 

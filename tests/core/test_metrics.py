@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ, wingbeat_period_s
 from mfi_control.metrics import (
     maneuver_report,
     step_metrics,
@@ -48,7 +49,7 @@ def test_unsettled_and_roll_recovery_through_pi():
 
 
 def synthetic_thorax(n_wb=5, n=100, amp=9.0, jump_at=None):
-    f = 150.0
+    f = WINGBEAT_FREQUENCY_HZ
     dt = 1 / f / n
     t = (np.arange(n_wb * n) + 1) * dt
     u1 = amp * np.sin(2 * np.pi * f * t - 2.67)
@@ -80,7 +81,7 @@ def test_maneuver_report_is_json_able():
     ang = np.zeros((100, 3))
     ang[:, 2] = np.pi / 2 * (1 - 0.9**k)
     rep = maneuver_report(
-        ang, [0, 0, np.pi / 2], 2, synthetic_thorax(100), wingbeat_period_s=1 / 150
+        ang, [0, 0, np.pi / 2], 2, synthetic_thorax(100), wingbeat_period_s=wingbeat_period_s()
     )
     json.dumps(rep)
     assert rep['thorax_limits']['within_limit']

@@ -5,6 +5,8 @@ import math
 import numpy as np
 import pytest
 
+from mfi_common.command import CommandError
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_sim.errors import PlantConfigError
 from mfi_sim.params import AeroParams, BodyParams, NumericsParams, PlantConfig, ThoraxParams
 from mfi_sim.plant import BatchPlant, KinematicCommand, Plant
@@ -30,9 +32,6 @@ pytestmark = pytest.mark.core
         (lambda: ThoraxParams(B0_mg_mm2_ms=((1.0, 0.0), (0.0, -0.1))), 'thorax.B0_mg_mm2_ms'),
         (lambda: NumericsParams(steps_per_wingbeat=99), 'numerics.steps_per_wingbeat'),
         (lambda: AeroParams(air_density_kg_m3=float('nan')), 'aero.air_density_kg_m3'),
-        (lambda: KinematicCommand(frequency_hz=0.0), 'command.frequency_hz'),
-        (lambda: KinematicCommand(frequency_hz=-150.0), 'command.frequency_hz'),
-        (lambda: KinematicCommand(alpha_l=float('nan')), 'command.alpha_l'),
     ],
 )
 def test_bad_configuration_names_the_field(make, field):
@@ -42,18 +41,24 @@ def test_bad_configuration_names_the_field(make, field):
 
 
 def test_bad_batch_commands_raise():
+    """The batch plant validates commands by the core's one rule and never clips them."""
     b = BatchPlant(n_insects=2)
-    with pytest.raises(PlantConfigError, match='commands'):
+    with pytest.raises(CommandError, match=r'commands\[0\]\.alpha_r'):
         b.step_wingbeat(np.array([[0, 0, np.nan], [0, 0, 0]]))
-    with pytest.raises(PlantConfigError, match='frequency_hz'):
-        b.step_wingbeat(np.zeros((2, 3)), np.array([150.0, 0.0]))
+    with pytest.raises(CommandError, match=r'commands\[1\]\.gamma = 1\.5'):
+        b.step_wingbeat(np.array([[0, 0, 0], [1.5, 0, 0]]))
+    with pytest.raises(CommandError, match='frequency_hz'):
+        b.step_wingbeat(np.zeros((2, 3)), np.array([WINGBEAT_FREQUENCY_HZ, 0.0]))
+    with pytest.raises(PlantConfigError, match=r'shape \(2, 3\)'):
+        b.step_wingbeat(np.zeros((3, 3)))
     with pytest.raises(PlantConfigError, match='R0'):
         b.reset(R0=np.full((3, 3), np.nan))
+    assert b.state.index == 0  # nothing was flown
 
 
-def test_commands_saturate_to_unit_box():
-    c = KinematicCommand(gamma=3.0, alpha_l=-2.0, alpha_r=0.5)
-    assert (c.gamma, c.alpha_l, c.alpha_r) == (1.0, -1.0, 0.5)
+def test_plant_takes_only_the_core_command():
+    with pytest.raises(PlantConfigError, match='KinematicCommand'):
+        Plant().step_wingbeat((0.0, 0.0, 0.0))
 
 
 def test_state_copy_restore_replays_exactly_and_index_counts():
@@ -101,7 +106,7 @@ def test_samples_follow_the_time_contract():
 def test_batch_equals_single():
     rng = np.random.default_rng(6)
     U = rng.uniform(-1, 1, (3, 3))
-    f = np.array([150.0, 140.0, 160.0])
+    f = WINGBEAT_FREQUENCY_HZ + np.array([0.0, -10.0, 10.0])
     R0 = np.array([np.eye(3)] * 3)
     w0 = rng.normal(size=(3, 3))
     b = BatchPlant(n_insects=3)
@@ -125,9 +130,9 @@ def test_reused_sample_arrays_give_the_same_results():
     fresh, reused = BatchPlant(n_insects=5), BatchPlant(n_insects=5)
     prev = None
     for k in range(4):
-        a = fresh.step_wingbeat(U[k], 150.0)
+        a = fresh.step_wingbeat(U[k], WINGBEAT_FREQUENCY_HZ)
         arrays = None if prev is None else (prev.R, prev.t_s, prev.force_body_N)
-        prev = reused.step_wingbeat(U[k], 150.0, out=prev)
+        prev = reused.step_wingbeat(U[k], WINGBEAT_FREQUENCY_HZ, out=prev)
         if arrays is not None:
             assert prev.R is arrays[0] and prev.t_s is arrays[1] and prev.force_body_N is arrays[2]
         for field in ('t_s', 'R', 'omega_rad_s', 'thorax_input_uNm', 'wing_angle_rad',
@@ -143,7 +148,7 @@ def test_halving_the_step_changes_mean_torques_by_less_than_half_a_percent():
         b = BatchPlant(PlantConfig(numerics=NumericsParams(steps_per_wingbeat=n)), len(P))
         b.reset(thorax='steady')
         for _ in range(3):
-            wb = b.step_wingbeat(P, 150.0, record=False)
+            wb = b.step_wingbeat(P, WINGBEAT_FREQUENCY_HZ, record=False)
         out.append((wb.mean_torque_body_Nm, wb.mean_force_body_N))
     (t1, f1), (t2, f2) = out
     # Relative to the torque magnitude of each command (a near-zero component has no scale).

@@ -4,9 +4,11 @@ import numpy as np
 import pytest
 
 from mfi_common import rotation
+from mfi_common.rotation import mean_euler_angles
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_sim.dynamics import propagate
 from mfi_sim.params import AeroParams, BodyParams, PlantConfig
-from mfi_sim.plant import BatchPlant, KinematicCommand, Plant, initial_rotation, mean_euler_angles
+from mfi_sim.plant import BatchPlant, KinematicCommand, Plant, initial_rotation
 
 pytestmark = pytest.mark.core
 
@@ -124,7 +126,7 @@ def test_kernel_mean_euler_matches_the_sample_reference(rate_rad_s):
     batch = BatchPlant(PlantConfig(), n)
     batch.reset(R0, w0)
     for _ in range(3):
-        wb = batch.step_wingbeat(rng.uniform(-1, 1, (n, 3)), 150.0, record=True)
+        wb = batch.step_wingbeat(rng.uniform(-1, 1, (n, 3)), WINGBEAT_FREQUENCY_HZ, record=True)
         expected = np.array([mean_euler_angles(R) for R in wb.R])
         diff = (wb.mean_euler_rad - expected + np.pi) % (2 * np.pi) - np.pi
         assert np.max(np.abs(diff)) < 1e-11

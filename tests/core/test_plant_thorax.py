@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from scipy import optimize
 
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_sim import thorax
 from mfi_sim.kinematics import corner_parameters, desired_motion
 from mfi_sim.params import ThoraxParams
@@ -139,11 +140,11 @@ def test_inputs_continuous_when_parameters_jump_between_wingbeats():
 def test_frequency_is_part_of_the_command():
     b = BatchPlant(n_insects=2)
     b.reset(thorax='keep')
-    wb = b.step_wingbeat(np.zeros((2, 3)), np.array([150.0, 120.0]))
-    assert wb.t_s[0, -1] == pytest.approx(1 / 150.0)
+    wb = b.step_wingbeat(np.zeros((2, 3)), np.array([WINGBEAT_FREQUENCY_HZ, 120.0]))
+    assert wb.t_s[0, -1] == pytest.approx(1 / WINGBEAT_FREQUENCY_HZ)
     assert wb.t_s[1, -1] == pytest.approx(1 / 120.0)
     # The stroke angle at the end of a wingbeat returns to phi(0) = pi/3 whatever the frequency.
     b.reset(thorax='steady')
     for _ in range(3):
-        wb = b.step_wingbeat(np.zeros((2, 3)), np.array([150.0, 120.0]))
+        wb = b.step_wingbeat(np.zeros((2, 3)), np.array([WINGBEAT_FREQUENCY_HZ, 120.0]))
     np.testing.assert_allclose(wb.wing_angle_rad[:, -1, :, 0], np.pi / 3, atol=0.02)

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from mfi_common.rotation import euler_from_matrix, matrix_from_euler
+from mfi_common.rotation import euler_from_matrix, matrix_from_euler, mean_euler_angles
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_sensors.errors import SensorConfigError, SensorInputError
 from mfi_sensors.suite import MEASUREMENT_NAMES, SensorSuite, SensorSuiteConfig
 from mfi_sensors.synthetic import flapping_maneuver, integrate_rates
@@ -11,7 +12,7 @@ from mfi_sensors.synthetic import flapping_maneuver, integrate_rates
 pytestmark = pytest.mark.core
 
 N_STEPS = 100
-F_HZ = 150.0
+F_HZ = WINGBEAT_FREQUENCY_HZ
 DT = 1.0 / (F_HZ * N_STEPS)
 
 
@@ -31,7 +32,7 @@ def _hover_wingbeats(n_insects, eps, seed):
 
 
 def _truth(R, om):
-    return np.concatenate([euler_from_matrix(R).mean(axis=-2), om.mean(axis=-2)], axis=-1)
+    return np.concatenate([mean_euler_angles(R), om.mean(axis=-2)], axis=-1)
 
 
 def test_y_matches_wingbeat_mean_state_near_hover():

@@ -17,10 +17,12 @@ import numpy as np
 import pytest
 import yaml
 
+from mfi_common.timing import wingbeat_period_s
+
 pytestmark = pytest.mark.graph
 
 ROOT = Path(__file__).resolve().parents[2]
-PERIOD_S = 1.0 / 150.0
+PERIOD_S = wingbeat_period_s()
 #: Body inertia [kg m^2] (physics notes, docs/plant.md).
 J_DIAG = np.array([4.2e-10, 6.9e-10, 4.2e-10])
 #: Wingbeat-mean torque per unit input [uNm] (docs/plant.md emergent maps: rows roll, pitch, yaw;

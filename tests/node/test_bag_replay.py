@@ -28,6 +28,7 @@ from mfi_common import bags, topics
 from mfi_common.ros import qos
 from mfi_common.ros.params import ParameterError
 from mfi_common.ros.runner import make_executor
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_msgs.msg import (
     CompassReading,
     HalteresReading,
@@ -39,7 +40,7 @@ from mfi_msgs.msg import (
 pytestmark = pytest.mark.node
 
 WAIT_S = 20.0  # bound on every wait [s]
-FREQ_HZ = 150.0  # nominal wingbeat frequency [Hz] (paper Sec. IV)
+FREQ_HZ = WINGBEAT_FREQUENCY_HZ  # nominal wingbeat frequency [Hz]
 PERIOD_NS = round(1e9 / FREQ_HZ)
 N_WINGBEATS = 30  # k = -1 .. 28
 GAIN = 0.5  # stand-in control law: gamma = -GAIN * roll estimate [1/rad]

@@ -16,10 +16,11 @@ from rclpy.qos import HistoryPolicy
 from mfi_bringup.recorder_node import to_bag_qos
 from mfi_common import bags
 from mfi_common.ros import qos
+from mfi_common.timing import NS_PER_S, WINGBEAT_FREQUENCY_HZ
 
 pytestmark = pytest.mark.node
 
-PERIOD_NS = round(1e9 / 150.0)  # one wingbeat at 150 Hz [ns]
+PERIOD_NS = round(NS_PER_S / WINGBEAT_FREQUENCY_HZ)  # one wingbeat [ns]
 N = 20
 SCRIPT = Path(__file__).resolve().parents[2] / 'scripts' / 'bag.py'
 

@@ -9,6 +9,8 @@ error; a non-finite setpoint is rejected and the last valid one kept. Every wait
 from __future__ import annotations
 
 import os
+import re
+import subprocess
 from pathlib import Path
 
 import control
@@ -18,13 +20,15 @@ import rclpy
 import yaml
 from node_harness import private_context, spin_until
 from rclpy.parameter import Parameter
-from ros_isolation import unique_domain_id
+from ros_isolation import isolated_env, unique_domain_id
 
 from mfi_common import topics
 from mfi_common.ros import qos
 from mfi_common.ros.runner import make_executor
+from mfi_common.timing import wingbeat_period_s
 from mfi_control.controller_node import ControllerNode
-from mfi_control.errors import ModelFileError, UncontrollableError
+from mfi_control.errors import ModelFileError, ModelPeriodError, UncontrollableError
+from mfi_control.lqr import DEFAULT_Q_DIAG, DEFAULT_R_DIAG
 from mfi_msgs.msg import (
     AttitudeSetpoint,
     CompassReading,
@@ -36,18 +40,21 @@ from mfi_msgs.msg import (
 pytestmark = pytest.mark.node
 
 #: Bound on every wait [s] (in-process discovery takes well under a second).
-#: Wingbeat period [s] at the nominal 150 Hz (paper).
-PERIOD_S = 1.0 / 150.0
+#: Wingbeat period [s] at the nominal frequency.
+PERIOD_S = wingbeat_period_s()
 DOMAIN = unique_domain_id()
 os.environ['ROS_DOMAIN_ID'] = str(DOMAIN)
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 PAPER_Q = np.diag([10.0, 20.0, 20.0, 1.0, 1.0, 1.0])
 PAPER_R = np.diag([1.0, 2.0, 5.0])
+ROOT = Path(__file__).resolve().parents[2]
+#: Bound on a controller process that must stop at start [s] (it never spins).
+START_FAILURE_TIMEOUT_S = 120.0
 
 
-def model_dict(A: np.ndarray, B: np.ndarray) -> dict:
+def model_dict(A: np.ndarray, B: np.ndarray, period_s: float = PERIOD_S) -> dict:
     return {
-        'format': 'mfi_lti_model', 'format_version': 1, 'wingbeat_period_s': PERIOD_S,
+        'format': 'mfi_lti_model', 'format_version': 1, 'wingbeat_period_s': period_s,
         'state_names': ['roll', 'pitch', 'yaw', 'w_x', 'w_y', 'w_z'],
         'state_units': ['rad', 'rad', 'rad', 'rad/s', 'rad/s', 'rad/s'],
         'input_names': ['gamma', 'alpha_l', 'alpha_r'],
@@ -65,8 +72,8 @@ def structured_model() -> tuple[np.ndarray, np.ndarray]:
     return A, B
 
 
-def write_model(path: Path, A, B) -> Path:
-    path.write_text(yaml.safe_dump(model_dict(A, B)))
+def write_model(path: Path, A, B, period_s: float = PERIOD_S) -> Path:
+    path.write_text(yaml.safe_dump(model_dict(A, B, period_s)))
     return path
 
 
@@ -186,3 +193,41 @@ def test_uncontrollable_model_fails_at_start(context, tmp_path):
 def test_missing_model_file_fails_at_start(context, tmp_path):
     with pytest.raises((ModelFileError, OSError), match='nowhere'):
         make_controller(context, tmp_path / 'nowhere.yaml')
+
+
+def test_weights_default_to_the_papers_from_the_one_source(context, tmp_path):
+    A, B = structured_model()
+    node = make_controller(context, write_model(tmp_path / 'm.yaml', A, B))
+    try:
+        assert node.get_parameter('q_diag').value == list(DEFAULT_Q_DIAG)
+        assert node.get_parameter('r_diag').value == list(DEFAULT_R_DIAG)
+        np.testing.assert_allclose(np.diag(PAPER_Q), DEFAULT_Q_DIAG)  # paper Sec. VII
+        np.testing.assert_allclose(np.diag(PAPER_R), DEFAULT_R_DIAG)
+    finally:
+        node.destroy_node()
+
+
+def test_model_of_another_wingbeat_period_is_refused_at_start(context, tmp_path):
+    A, B = structured_model()
+    path = write_model(tmp_path / 'at_100_hz.yaml', A, B, period_s=1.0 / 100.0)
+    with pytest.raises(ModelPeriodError, match=re.escape(f'{path}: wingbeat_period_s = 0.01 s, '
+                                                         'expected 0.00666')):
+        make_controller(context, path)
+    # Flown at 100 Hz (the frequency_hz parameter), the same model is the right one.
+    node = make_controller(context, path, frequency_hz=100.0)
+    node.destroy_node()
+
+
+def test_wrong_period_exits_2_with_one_line_naming_file_and_periods(tmp_path):
+    A, B = structured_model()
+    path = write_model(tmp_path / 'at_100_hz.yaml', A, B, period_s=1.0 / 100.0)
+    proc = subprocess.run(
+        [str(ROOT / 'scripts' / 'ros2'), 'run', 'mfi_control', 'controller_node', '--ros-args',
+         '-p', f'model_file:={path}'],
+        env=isolated_env(), capture_output=True, text=True, timeout=START_FAILURE_TIMEOUT_S)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    for word in (str(path), '0.01 s', '0.006666666666666667 s', '150 Hz'):
+        assert word in lines[0]
+    assert 'Traceback' not in proc.stdout + proc.stderr

@@ -16,6 +16,7 @@ from mfi_common import topics
 from mfi_common.ros import conversions as conv
 from mfi_common.ros import qos
 from mfi_common.ros.params import ParameterError
+from mfi_common.timing import wingbeat_end_ns
 from mfi_control.excitation import ExcitationConfig, RandomExcitation
 from mfi_control.excitation_node import ExcitationNode
 from mfi_msgs.msg import CompassReading, HalteresReading, KinematicCommand, OcelliReading
@@ -49,7 +50,7 @@ def graph():
 
 
 def _readings(k: int, value: float = 0.0) -> dict:
-    end = (k + 1) * 6_666_667
+    end = wingbeat_end_ns(k)
     return {topics.OCELLI: conv.ocelli_msg(k, end, [1, 1, 1, 1], [0, 0], [value, 0.0]),
             topics.COMPASS: conv.compass_msg(k, end, 0.0, 0.0),
             topics.HALTERES: conv.halteres_msg(k, end, [0, 0, 0], [0, 0, 0])}

@@ -13,20 +13,21 @@ from node_harness import matched, private_graph, spin_until
 from rclpy.parameter import Parameter
 
 from mfi_common import topics
+from mfi_common.command import KinematicCommand as CoreCommand
 from mfi_common.ros import conversions as conv
 from mfi_common.ros import qos
 from mfi_common.ros.params import ParameterError
 from mfi_common.rotation import matrix_from_euler
+from mfi_common.timing import NS_PER_S, WINGBEAT_FREQUENCY_HZ
 from mfi_msgs.msg import KinematicCommand, PlantWingbeat, ThoraxWingbeat, TruthState
 from mfi_msgs.srv import ResetPlant
-from mfi_sim.params import KinematicCommand as CoreCommand
 from mfi_sim.plant import Plant
 from mfi_sim.plant_node import PlantNode
 from mfi_sim.trim import hover_rate_offset
 
 pytestmark = pytest.mark.node
 
-PERIOD_NS = round(1e9 / 150.0)
+PERIOD_NS = round(NS_PER_S / WINGBEAT_FREQUENCY_HZ)
 INITIAL = (0.1, -0.05, 0.3)
 
 
@@ -58,7 +59,7 @@ def graph():
             test.destroy_node()
 
 
-def _send(executor, pub, out, k: int, u, freq: float = 150.0) -> None:
+def _send(executor, pub, out, k: int, u, freq: float = WINGBEAT_FREQUENCY_HZ) -> None:
     before = len(out['truth'])
     pub.publish(conv.command_msg(k, u, freq, k * PERIOD_NS))
     spin_until(executor, lambda: len(out['truth']) > before and len(out['thorax']) > before,
@@ -93,9 +94,9 @@ def test_hold_then_wingbeats_match_the_core(graph) -> None:
 
 def test_bad_commands_are_rejected_and_counted(graph) -> None:
     executor, plant, _, pub, out = graph
-    bad = [conv.command_msg(0, (math.nan, 0.0, 0.0), 150.0, 0),
-           conv.command_msg(0, (1.5, 0.0, 0.0), 150.0, 0),
-           conv.command_msg(0, (0.0, 0.0, 0.0), -150.0, 0)]
+    bad = [conv.command_msg(0, (math.nan, 0.0, 0.0), WINGBEAT_FREQUENCY_HZ, 0),
+           conv.command_msg(0, (1.5, 0.0, 0.0), WINGBEAT_FREQUENCY_HZ, 0),
+           conv.command_msg(0, (0.0, 0.0, 0.0), -WINGBEAT_FREQUENCY_HZ, 0)]
     for msg in bad:
         pub.publish(msg)
     spin_until(executor, lambda: plant.stats['rejected'] == len(bad), 'the rejections')
@@ -106,7 +107,7 @@ def test_bad_commands_are_rejected_and_counted(graph) -> None:
 
 def test_command_out_of_order_is_dropped(graph) -> None:
     executor, plant, _, pub, out = graph
-    pub.publish(conv.command_msg(5, (0.0, 0.0, 0.0), 150.0, 0))
+    pub.publish(conv.command_msg(5, (0.0, 0.0, 0.0), WINGBEAT_FREQUENCY_HZ, 0))
     spin_until(executor, lambda: plant.stats['out_of_order'] == 1, 'the drop')
     assert not out['truth']
 

@@ -25,14 +25,15 @@ from mfi_common import bags, topics
 from mfi_common.ros import qos
 from mfi_common.ros.params import ParameterError
 from mfi_common.ros.runner import make_executor
+from mfi_common.timing import NS_PER_S, WINGBEAT_FREQUENCY_HZ
 from mfi_msgs.msg import Heartbeat, OcelliReading
 
 pytestmark = pytest.mark.node
 
 #: Bound on every wait [s]: localhost discovery and a child's start take well under this.
 WAIT_S = 20.0
-#: Wingbeat period [ns] at the nominal 150 Hz, rounded as a plant stamping k T would.
-PERIOD_NS = round(1e9 / 150.0)
+#: Wingbeat period [ns] at the nominal frequency, rounded as a plant stamping k T would.
+PERIOD_NS = round(NS_PER_S / WINGBEAT_FREQUENCY_HZ)
 #: Recorder segment length used here [s]: 0.1 s = 15 wingbeats, so a short run spans segments.
 FLUSH_PERIOD_S = 0.1
 FLUSH_PERIOD_NS = round(FLUSH_PERIOD_S * 1e9)

@@ -19,6 +19,7 @@ from mfi_common.ros import conversions as conv
 from mfi_common.ros import qos
 from mfi_common.ros.params import ParameterError
 from mfi_common.rotation import matrix_from_euler
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ, wingbeat_end_ns
 from mfi_msgs.msg import CompassReading, HalteresReading, OcelliReading
 from mfi_sensors.compass import Compass
 from mfi_sensors.compass_node import CompassNode
@@ -44,9 +45,9 @@ def _wingbeats():
     for k in range(N_WINGBEATS):
         wb = plant.step_wingbeat(KinematicCommand(*rng.uniform(-1, 1, 3)))
         n = wb.R.shape[0]
-        out.append(conv.plant_wingbeat_msg(k, (k + 1) * 6_666_667, 150.0, k / 150.0,
-                                           wb.t_s, wb.R, wb.omega_rad_s, wb.mean_euler_rad,
-                                           wb.mean_omega_rad_s))
+        out.append(conv.plant_wingbeat_msg(k, wingbeat_end_ns(k), WINGBEAT_FREQUENCY_HZ,
+                                           k / WINGBEAT_FREQUENCY_HZ, wb.t_s, wb.R, wb.omega_rad_s,
+                                           wb.mean_euler_rad, wb.mean_omega_rad_s))
         assert n == len(wb.t_s)
     return out
 
@@ -116,7 +117,7 @@ def _malformed():
     short.sample_time_s = good.sample_time_s
     short.rotation = array.array('d', list(good.rotation)[:-9])
     short.angular_velocity = good.angular_velocity
-    short.frequency_hz = 150.0
+    short.frequency_hz = WINGBEAT_FREQUENCY_HZ
     nan = _wingbeats()[1]
     r = list(nan.rotation)
     r[4] = math.nan

@@ -43,7 +43,7 @@ from mfi_common import bags, topics
 from mfi_common.ros import qos
 from mfi_common.ros.params import ParameterError, declare
 from mfi_common.ros.runner import main_for
-from mfi_common.timing import NS_PER_S
+from mfi_common.timing import NS_PER_S, wingbeat_period_s
 from mfi_msgs.msg import (
     CompassReading,
     HalteresReading,
@@ -267,7 +267,7 @@ class BagReplayNode(Node):
         if len(self.wingbeats) > 1:
             return (self.wingbeats[-1][1] - self.wingbeats[0][1]) / NS_PER_S / (
                 len(self.wingbeats) - 1)
-        return 1.0 / KinematicCommand.NOMINAL_FREQUENCY_HZ
+        return wingbeat_period_s()  # one wingbeat in the bag: the nominal period
 
     def _start(self) -> None:
         self._started = True

@@ -19,6 +19,10 @@ class AngleError(MfiCommonError):
     """An angle that is not a finite number [rad]."""
 
 
+class RotationShapeError(MfiCommonError):
+    """An array that is not a stack of 3x3 rotation matrices of the shape asked for."""
+
+
 def hat(w: ArrayLike) -> NDArray[np.float64]:
     """Cross-product matrix ``[w]x`` with ``hat(w) @ v == cross(w, v)``.
 
@@ -99,6 +103,26 @@ def euler_from_matrix(R: ArrayLike) -> NDArray[np.float64]:
     pitch = -np.arcsin(np.clip(R[..., 2, 0], -1.0, 1.0))
     yaw = np.arctan2(R[..., 1, 0], R[..., 0, 0])
     return np.stack([roll, pitch, yaw], axis=-1)
+
+
+def wrap_angle(a: ArrayLike) -> NDArray[np.float64] | float:
+    """Angles [rad] wrapped to (-pi, pi]."""
+    return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2.0 * np.pi)
+
+
+def mean_euler_angles(R_samples: ArrayLike) -> NDArray[np.float64]:
+    """Wingbeat-mean Euler angles (roll, pitch, yaw) [rad] of samples R (..., n, 3, 3).
+
+    The Z-Y-X angles of every sample are unwrapped along the samples (so a yaw passing +-pi does
+    not average to 0), averaged, and the mean is wrapped to (-pi, pi]. The plant kernel computes
+    the same mean on the fly (``WingbeatResult.mean_euler_rad``; a test holds them equal). Near
+    pitch = +-90 deg the Euler angles are singular and so is their mean.
+    """
+    R = np.asarray(R_samples, dtype=float)
+    if R.ndim < 3 or R.shape[-2:] != (3, 3):
+        raise RotationShapeError(f'R_samples must have shape (..., n, 3, 3), got {R.shape}')
+    e = np.unwrap(euler_from_matrix(R), axis=-2)
+    return wrap_angle(e.mean(axis=-2))
 
 
 def orthonormality_error(R: ArrayLike) -> float:

@@ -184,10 +184,11 @@ class RigidBodySurrogate:
         out: _SurrogateResult | None = None,
     ) -> _SurrogateResult:
         """Integrate one wingbeat under constant commands (N, 3) (``out`` is not reused here)."""
-        from mfi_common.rotation import euler_from_matrix, expm_so3
+        from mfi_common.command import check_parameters
+        from mfi_common.rotation import expm_so3, mean_euler_angles
 
         c = self.config
-        u = np.clip(np.asarray(commands, dtype=float).reshape(self.n_insects, 3), -1.0, 1.0)
+        u = check_parameters(np.asarray(commands, dtype=float).reshape(self.n_insects, 3))
         n = c.steps_per_wingbeat
         T = 1.0 / frequency_hz
         dt = T / n
@@ -203,11 +204,9 @@ class RigidBodySurrogate:
             self.R = self.R @ expm_so3(self.omega * dt)
             Rs[:, i] = self.R
             ws[:, i] = self.omega
-        eul = np.unwrap(euler_from_matrix(Rs), axis=1)
-        mean_eul = np.angle(np.exp(1j * eul.mean(axis=1)))
         result = _SurrogateResult(
             index=self.k,
-            mean_euler_rad=mean_eul,
+            mean_euler_rad=mean_euler_angles(Rs),
             mean_omega_rad_s=ws.mean(axis=1),
             R=Rs,
             omega_rad_s=ws,

@@ -10,25 +10,28 @@ import numpy as np
 from rclpy.node import Node
 
 from mfi_common import topics
+from mfi_common.command import KinematicCommand
 from mfi_common.ros import conversions as conv
 from mfi_common.ros import qos
 from mfi_common.ros.barrier import ReadyReporter
 from mfi_common.ros.params import declare
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
-from mfi_msgs.msg import KinematicCommand
+from mfi_msgs.msg import KinematicCommand as KinematicCommandMsg
 
 from .sensor_sync import Readings, SensorSync
 
 
 class CommandSource(Node):
     """Subclasses implement `command(index, y, readings) -> (gamma, alpha_l, alpha_r)`: the
-    command for wingbeat `index` from the measurement y and the readings of wingbeat index-1."""
+    command for wingbeat `index` from the measurement y and the readings of wingbeat index-1,
+    already in the admissible box (the controller law saturates, the excitation draws inside it;
+    mfi_common.command validates here, it does not clip)."""
 
     def __init__(self, name: str, **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         self.frequency_hz = declare(self, 'frequency_hz', WINGBEAT_FREQUENCY_HZ,
                                     'Wingbeat frequency commanded [Hz].', low=1.0, high=1000.0)
-        self.pub = self.create_publisher(KinematicCommand, topics.COMMAND, qos.WINGBEAT_QOS)
+        self.pub = self.create_publisher(KinematicCommandMsg, topics.COMMAND, qos.WINGBEAT_QOS)
         self.sync = SensorSync(self, self._on_measurement)
         self.ready = ReadyReporter(self, [self.pub], self.sync.subscriptions)
         self.sent = 0
@@ -39,7 +42,7 @@ class CommandSource(Node):
 
     def _on_measurement(self, index: int, end_ns: int, y: np.ndarray,
                         readings: Readings) -> None:
-        u = np.clip(np.asarray(self.command(index + 1, y, readings), dtype=float),
-                    KinematicCommand.PARAM_MIN, KinematicCommand.PARAM_MAX)
-        self.pub.publish(conv.command_msg(index + 1, u, self.frequency_hz, end_ns))
+        cmd = KinematicCommand(*self.command(index + 1, y, readings),
+                               frequency_hz=self.frequency_hz, index=index + 1)
+        self.pub.publish(conv.command_msg(cmd.index, cmd.params, cmd.frequency_hz, end_ns))
         self.sent += 1

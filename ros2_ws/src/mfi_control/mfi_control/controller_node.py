@@ -5,7 +5,9 @@ dlqr (Q, R parameters; the paper's weights by default), logs its gains and close
 per wingbeat k takes the three sensor readings (never ground truth), and publishes the kinematic
 command for wingbeat k+1. Setpoints arrive on mfi/setpoint; a non-finite setpoint is rejected,
 logged and counted, and the last valid one is kept. Works the same against the plant (lockstep or
-paced) and against a hardware or bag-replay driver.
+paced) and against a hardware or bag-replay driver. A model identified at another wingbeat
+period than 1 / `frequency_hz` (the plant's frequency) is refused at start: exit 2 with one line
+naming the file, the model's period and the expected one.
 """
 
 from __future__ import annotations
@@ -20,15 +22,18 @@ from mfi_common.ros import qos
 from mfi_common.ros.params import ParameterError, declare
 from mfi_common.ros.runner import main_for
 from mfi_control.command_source import CommandSource
-from mfi_control.errors import MfiControlError
-from mfi_control.lqr import LARGE_ANGLE_MODES, ControllerConfig, LqrController
+from mfi_control.errors import MfiControlError, ModelPeriodError
+from mfi_control.lqr import (
+    DEFAULT_Q_DIAG,
+    DEFAULT_R_DIAG,
+    LARGE_ANGLE_MODES,
+    ControllerConfig,
+    LqrController,
+)
 from mfi_control.model_file import load_model
 from mfi_control.sensor_sync import Readings
 from mfi_msgs.msg import AttitudeSetpoint
 
-#: Paper Sec. VII: Q = diag(10, 20, 20, 1, 1, 1), R = diag(1, 2, 5).
-PAPER_Q_DIAG = [10.0, 20.0, 20.0, 1.0, 1.0, 1.0]
-PAPER_R_DIAG = [1.0, 2.0, 5.0]
 DEFAULT_MODEL = 'identified_model.yaml'
 
 
@@ -45,27 +50,32 @@ class ControllerNode(CommandSource):
     def __init__(self, **kwargs) -> None:
         super().__init__('controller', **kwargs)
         path = declare(self, 'model_file', '', 'Identified model YAML ("" = the shipped one).')
-        q = declare(self, 'q_diag', PAPER_Q_DIAG, 'LQR state weights (diagonal of Q).',
+        q = declare(self, 'q_diag', list(DEFAULT_Q_DIAG), 'LQR state weights (diagonal of Q).',
                     low=0.0, high=1e9)
-        r = declare(self, 'r_diag', PAPER_R_DIAG, 'LQR input weights (diagonal of R), > 0.',
-                    low=1e-12, high=1e9)
+        r = declare(self, 'r_diag', list(DEFAULT_R_DIAG),
+                    'LQR input weights (diagonal of R), > 0.', low=1e-12, high=1e9)
         if len(q) != 6 or len(r) != 3:
             raise ParameterError("parameters 'q_diag' and 'r_diag' need 6 and 3 entries")
         config = ControllerConfig(
             large_angle=declare(self, 'large_angle', 'none', 'Large-angle option.',
                                 choices=LARGE_ANGLE_MODES),
+            frequency_hz=self.frequency_hz,
         )
         setpoint = [declare(self, f'setpoint.{n}', 0.0, f'Initial {n} setpoint [rad].',
                             low=-np.pi, high=np.pi) for n in ('roll', 'pitch', 'yaw')]
-        model = load_model(path or default_model_path())
-        self.controller, design = LqrController.from_model(model, np.diag(q), np.diag(r),
-                                                           config)
+        model_path = path or default_model_path()
+        model = load_model(model_path)
+        try:
+            self.controller, design = LqrController.from_model(model, np.diag(q), np.diag(r),
+                                                               config)
+        except ModelPeriodError as err:  # name the file: the one line the user sees (exit 2)
+            raise ModelPeriodError(f'{model_path}: {err}') from err
         self.controller.set_setpoint([*setpoint, 0.0, 0.0, 0.0])
         self.rejected_setpoints = 0
         self.create_subscription(AttitudeSetpoint, topics.SETPOINT, self._on_setpoint,
                                  qos.SETPOINT_QOS)
         np.set_printoptions(precision=4, suppress=True)
-        self.get_logger().info(f'model {path or default_model_path()}; LQR gain K =\n'
+        self.get_logger().info(f'model {model_path}; LQR gain K =\n'
                                f'{design.K}\nclosed-loop poles |z| = '
                                f'{np.sort(np.abs(design.poles))}; large_angle '
                                f'{config.large_angle}')

@@ -16,6 +16,7 @@ __all__ = [
     'InsufficientDataError',
     'MfiControlError',
     'ModelFileError',
+    'ModelPeriodError',
     'NonFiniteDataError',
     'RankDeficientError',
     'SetpointError',
@@ -58,6 +59,10 @@ class RankDeficientError(IdentificationError):
 
 class ModelFileError(MfiControlError):
     """A model file is unreadable or holds wrong shapes, non-finite values or names."""
+
+
+class ModelPeriodError(ModelFileError):
+    """A model identified at another wingbeat period than the one it is used at."""
 
 
 class UncontrollableError(ModelFileError):

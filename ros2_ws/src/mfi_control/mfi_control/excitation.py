@@ -21,12 +21,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mfi_common.command import INPUT_LIMIT, N_PARAMETERS, saturate
+
 from .errors import ControlConfigError
 
 __all__ = [
     'BASES',
     'DISTRIBUTIONS',
-    'INPUT_LIMIT',
     'DeterministicSchedule',
     'ExcitationConfig',
     'InitialConditionConfig',
@@ -34,10 +35,6 @@ __all__ = [
     'RandomExcitation',
     'sample_initial_conditions',
 ]
-
-# Kinematic parameters are admissible in [-1, 1] (paper, Eq. 11 and Fig. 5b: the thorax inputs stay
-# within +-10 uNm only on that box). Dimensionless.
-INPUT_LIMIT = 1.0
 
 # 'uniform': offset + amplitude * U(-1, 1); 'gaussian': offset + amplitude * N(0, 1), clipped to
 # the admissible box; 'prbs': offset +- amplitude with a random sign per hold block (PRBS-like).
@@ -52,7 +49,7 @@ DISTRIBUTIONS = ('uniform', 'gaussian', 'prbs')
 #   independent alphas pitch is barely excited; this basis gives each axis its own amplitude.
 BASES = ('inputs', 'torque')
 
-_N_INPUTS = 3  # (gamma, alpha_l, alpha_r), Eq. 11
+_N_INPUTS = N_PARAMETERS  # (gamma, alpha_l, alpha_r), Eq. 11
 
 
 def _as_triple(value: float | Sequence[float], field: str) -> tuple[float, float, float]:
@@ -163,7 +160,7 @@ class RandomExcitation:
         d = self._amplitude * draw
         if self.config.basis == 'torque':
             d = np.array([d[0], d[1] + d[2], d[1] - d[2]])
-        return np.clip(self._offset + d, -INPUT_LIMIT, INPUT_LIMIT)
+        return saturate(self._offset + d)
 
     def command_for(self, k: int) -> tuple[float, float, float]:
         """Kinematic command (gamma, alpha_l, alpha_r) for wingbeat k (>= 0), each in [-1, 1]."""

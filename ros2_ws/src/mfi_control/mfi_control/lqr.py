@@ -4,7 +4,12 @@ Design: ``control.dlqr(A, B, Q, R)`` with the paper's weights Q = diag(10, 20, 2
 R = diag(1, 2, 5) as defaults. Control law (output feedback, one update per wingbeat):
 
     e = y - y_ref, with the yaw error wrapped to (-pi, pi]
-    u = sat(-K e),  sat = clip to [-1, 1]   (Eq. 11's admissible kinematic parameters)
+    u = sat(-K e),  sat = mfi_common.command.saturate: clip to [-1, 1] (Eq. 11's admissible
+                    kinematic parameters; the only clip of the command between this law and the
+                    thorax, everything downstream validates)
+
+The model must be identified at the wingbeat period the controller runs at (one update per
+wingbeat, ``ControllerConfig.frequency_hz``): :meth:`LqrController.from_model` refuses another.
 
 Large-angle option (the paper's future work, ``large_angle='error_saturation'``): the angle part of
 the error is scaled down, keeping its direction, so that the angle feedback K_theta e_theta uses
@@ -27,6 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mfi_common.command import INPUT_LIMIT, saturate
+from mfi_common.rotation import wrap_angle
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
+
 from .errors import ControlConfigError, ControllerInputError, GainError, SetpointError, ShapeError
 from .model_file import INPUT_NAMES, N_INPUTS, N_STATES, STATE_NAMES, IdentifiedModel
 
@@ -41,15 +50,12 @@ __all__ = [
     'TiltEstimator',
     'design_lqr',
     'riccati_residual',
-    'wrap_angle',
 ]
 
-# Paper Sec. VII: "Q = diag(10, 20, 20, 1, 1, 1) and R = diag(1, 2, 5)".
+#: The paper's weights (Sec. VII: "Q = diag(10, 20, 20, 1, 1, 1) and R = diag(1, 2, 5)"), the one
+#: source of the design's defaults and of the controller node's q_diag / r_diag parameters.
 DEFAULT_Q_DIAG = (10.0, 20.0, 20.0, 1.0, 1.0, 1.0)
 DEFAULT_R_DIAG = (1.0, 2.0, 5.0)
-
-# Kinematic parameters saturate at +-1 (Eq. 11; Fig. 5b shows the thorax limits hold on that box).
-INPUT_LIMIT = 1.0
 
 LARGE_ANGLE_MODES = ('none', 'error_saturation', 'tilt_recovery')
 
@@ -69,11 +75,6 @@ _TILT_CALIBRATION_SEED = 0
 
 _N_ANGLES = 3
 _YAW = STATE_NAMES.index('yaw')
-
-
-def wrap_angle(a: np.ndarray | float) -> np.ndarray | float:
-    """Wrap angles [rad] to (-pi, pi]."""
-    return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2.0 * np.pi)
 
 
 def _weight(
@@ -240,7 +241,8 @@ class ControllerConfig:
     Parameters
     ----------
     input_limit : float
-        Saturation of each kinematic parameter (> 0, <= 1; default 1, Eq. 11).
+        Saturation of each kinematic parameter (> 0, <= INPUT_LIMIT; default INPUT_LIMIT = 1,
+        Eq. 11).
     wrap_yaw : bool
         Wrap the yaw error to (-pi, pi] (default True: the compass yaw is an angle on a circle).
     large_angle : str
@@ -250,16 +252,24 @@ class ControllerConfig:
         In (0, 1]: share of ``input_limit`` the angle feedback may use in 'error_saturation'.
         Default 0.5: half the range for the angle demand, half kept for rate damping (an assumed
         starting point; docs/control.md reports the measured effect).
+    frequency_hz : float
+        Wingbeat frequency the controller runs at [Hz] (one update per wingbeat: the plant's
+        frequency, default the nominal 150 Hz); the model's period must match it.
     """
 
     input_limit: float = INPUT_LIMIT
     wrap_yaw: bool = True
     large_angle: str = 'none'
     angle_authority_fraction: float = 0.5
+    frequency_hz: float = WINGBEAT_FREQUENCY_HZ
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.input_limit) and 0.0 < self.input_limit <= INPUT_LIMIT):
-            raise ControlConfigError(f'input_limit: must be in (0, 1], found {self.input_limit!r}')
+            raise ControlConfigError(
+                f'input_limit: must be in (0, {INPUT_LIMIT}], found {self.input_limit!r}')
+        if not (np.isfinite(self.frequency_hz) and self.frequency_hz > 0.0):
+            raise ControlConfigError(
+                f'frequency_hz: must be finite and > 0 Hz, found {self.frequency_hz!r}')
         if self.large_angle not in LARGE_ANGLE_MODES:
             raise ControlConfigError(
                 f'large_angle: expected one of {LARGE_ANGLE_MODES}, found {self.large_angle!r}'
@@ -329,7 +339,16 @@ class LqrController:
         R: Sequence[float] | np.ndarray | None = None,
         config: ControllerConfig | None = None,
     ) -> tuple[LqrController, LqrDesign]:
-        """Design the LQR on ``model`` and build the controller; returns (controller, design)."""
+        """Design the LQR on ``model`` and build the controller; returns (controller, design).
+
+        Raises
+        ------
+        ModelPeriodError
+            The model was identified at another wingbeat period than ``config.frequency_hz``'s
+            (its A and B describe a different step; see ``IdentifiedModel.check_period``).
+        """
+        config = config if config is not None else ControllerConfig()
+        model.check_period(config.frequency_hz)
         design = design_lqr(model.A, model.B, Q, R)
         return cls(design.K, config), design
 
@@ -386,7 +405,7 @@ class LqrController:
             cap = self.config.angle_authority_fraction * lim
             if demand > cap:
                 e[:_N_ANGLES] *= cap / demand
-        u = np.clip(-self.K @ e, -lim, lim)
+        u = saturate(-self.K @ e, lim)
         self.last_error = e
         self.last_u = u
         return u.copy()

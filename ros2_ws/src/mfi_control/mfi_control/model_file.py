@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .errors import ModelFileError, UncontrollableError
+from .errors import ModelFileError, ModelPeriodError, UncontrollableError
 
 __all__ = [
     'CONTROLLABILITY_RTOL',
@@ -39,6 +39,7 @@ __all__ = [
     'INPUT_NAMES',
     'N_INPUTS',
     'N_STATES',
+    'PERIOD_RTOL',
     'STATE_NAMES',
     'STATE_UNITS',
     'IdentifiedModel',
@@ -66,6 +67,12 @@ CONTROLLABILITY_RTOL = 1e-9
 # Accepted wingbeat period range [s]: 1 ms .. 1 s, i.e. 1 Hz .. 1 kHz, generously around the
 # paper's 150 Hz (T = 6.67 ms); outside it the file is surely in the wrong unit.
 _PERIOD_RANGE_S = (1e-3, 1.0)
+
+#: Relative tolerance between a model's wingbeat_period_s and 1 / f of the frequency it is used at.
+#: A period written as 1/f is exact to rounding (1e-16); one taken from integer-nanosecond stamps
+#: is off by at most 0.5 ns, 5e-7 of the shortest accepted period (1 ms). A real mismatch is far
+#: larger (149 against 150 Hz is 7e-3), and A12 = T I scales with it.
+PERIOD_RTOL = 1e-6
 
 
 def check_controllable(A: np.ndarray, B: np.ndarray, rtol: float = CONTROLLABILITY_RTOL) -> None:
@@ -174,6 +181,17 @@ class IdentifiedModel:
                 f'[{_PERIOD_RANGE_S[0]}, {_PERIOD_RANGE_S[1]}] s, found {T!r}'
             )
         check_controllable(self.A, self.B)
+
+    def check_period(self, frequency_hz: float) -> None:
+        """Raise :class:`ModelPeriodError` unless the model's period is 1 / ``frequency_hz``
+        (within :data:`PERIOD_RTOL`): one model step is one wingbeat at the frequency flown."""
+        expected = 1.0 / float(frequency_hz)
+        if not abs(self.wingbeat_period_s - expected) <= PERIOD_RTOL * expected:
+            raise ModelPeriodError(
+                f'wingbeat_period_s = {self.wingbeat_period_s!r} s, expected {expected!r} s '
+                f'(1 / {float(frequency_hz):g} Hz, relative tolerance {PERIOD_RTOL:g}): identify '
+                'the model at the frequency flown'
+            )
 
     def to_dict(self) -> dict:
         """YAML-safe mapping in the file layout."""

@@ -17,9 +17,17 @@ Both wings use the same sign conventions (mirror symmetric): stroke phi > 0 swee
 (towards body +x), rotation varphi = 0 holds the chord vertical (leading edge up); see
 docs/plant.md.
 Wing index 0 is the left wing, 1 the right wing; angle index 0 is phi, 1 is varphi.
+
+The motion is linear in the phase basis (cos, sin, g, g', g'') and in (1, gamma, alpha_l,
+alpha_r): :func:`motion_tensor` holds that linear map, written once, and everything evaluates it:
+:func:`desired_motion` (thorax calibration, tests), :func:`desired_angles` (the plant node's
+telemetry) and the plant kernel's feed-forward inputs (mfi_sim.plant, which takes the tensor as a
+plain array).
 """
 
 from __future__ import annotations
+
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -27,6 +35,17 @@ from numpy.typing import ArrayLike, NDArray
 # Eq. 11 coefficients of g(theta) [dimensionless; paper, Sec. V].
 G_HALF = 0.3
 G_THREE_HALF = 0.1
+#: Eq. 11 amplitudes [rad] (paper, Sec. V): stroke A_s = pi/3, rotation A_r = pi/4.
+STROKE_AMPLITUDE_RAD = np.pi / 3.0
+ROTATION_AMPLITUDE_RAD = np.pi / 4.0
+
+#: Columns of the phase basis of :func:`g_basis`.
+COS, SIN, G, DG, DDG = range(5)
+N_BASIS = 5
+#: Eq. 11 is linear in the terms p = (1, gamma, alpha_l, alpha_r) (:func:`command_terms`).
+N_TERMS = 4
+#: Orders of the motion: angle, first and second derivative.
+N_ORDERS = 3
 
 
 def g_basis(theta: ArrayLike) -> NDArray[np.float64]:
@@ -44,37 +63,56 @@ def g_basis(theta: ArrayLike) -> NDArray[np.float64]:
     return np.stack([np.cos(th), np.sin(th), g, dg, ddg], axis=-1)
 
 
-def wing_coefficients(
-    gamma: ArrayLike, alpha_l: ArrayLike, alpha_r: ArrayLike
+@lru_cache(maxsize=8)
+def motion_tensor(
+    stroke_amplitude_rad: float = STROKE_AMPLITUDE_RAD,
+    rotation_amplitude_rad: float = ROTATION_AMPLITUDE_RAD,
 ) -> NDArray[np.float64]:
-    """g-term coefficients per wing ``[[gamma/2, alpha_l], [-gamma/2, alpha_r]]``, shape (..., 2,
-    2)."""
-    ga = np.asarray(gamma, dtype=float)
-    al = np.asarray(alpha_l, dtype=float)
-    ar = np.asarray(alpha_r, dtype=float)
-    ga, al, ar = np.broadcast_arrays(ga, al, ar)
-    out = np.empty((*ga.shape, 2, 2))
-    out[..., 0, 0] = 0.5 * ga
-    out[..., 0, 1] = al
-    out[..., 1, 0] = -0.5 * ga
-    out[..., 1, 1] = ar
-    return out
+    """Eq. 11 and its phase derivatives as one linear map: the single definition of the motion.
+
+    ``E[j, w, k, a, m]`` is the coefficient of basis column m (:func:`g_basis`) in
+    ``d^k/dtheta^k`` of angle a (0 phi, 1 varphi) of wing w (0 left, 1 right), per unit of term j
+    of ``p = (1, gamma, alpha_l, alpha_r)``. Time derivatives are ``omega^k`` times the phase
+    ones (theta = omega t). Shape (4, 2, 3, 2, 5), read-only (cached per amplitude pair).
+    """
+    E = np.zeros((N_TERMS, 2, N_ORDERS, 2, N_BASIS))
+    for wing, side in ((0, 1.0), (1, -1.0)):
+        # phi_w = A_s (cos + side gamma/2 g), varphi_w = A_r (sin + alpha_w g)
+        E[0, wing, 0, 0, COS] = stroke_amplitude_rad
+        E[1, wing, 0, 0, G] = 0.5 * side * stroke_amplitude_rad
+        E[0, wing, 0, 1, SIN] = rotation_amplitude_rad
+        E[2 + wing, wing, 0, 1, G] = rotation_amplitude_rad
+    # d/dtheta of the basis: cos -> -sin, sin -> cos, g -> g', g' -> g'' (g'' never differentiated:
+    # the angles hold no g' or g'' term).
+    for k in range(1, N_ORDERS):
+        prev = E[:, :, k - 1]
+        E[:, :, k, :, SIN] -= prev[..., COS]
+        E[:, :, k, :, COS] += prev[..., SIN]
+        E[:, :, k, :, DG] += prev[..., G]
+        E[:, :, k, :, DDG] += prev[..., DG]
+    E.setflags(write=False)
+    return E
+
+
+def command_terms(gamma: float, alpha_l: float, alpha_r: float) -> NDArray[np.float64]:
+    """The terms ``p = (1, gamma, alpha_l, alpha_r)`` that :func:`motion_tensor` is linear in."""
+    return np.array([1.0, gamma, alpha_l, alpha_r])
 
 
 def desired_angles(
-    basis: NDArray[np.float64], coefficients: NDArray[np.float64],
-    stroke_amplitude_rad: float, rotation_amplitude_rad: float,
+    basis: NDArray[np.float64], params: tuple[float, float, float],
+    stroke_amplitude_rad: float = STROKE_AMPLITUDE_RAD,
+    rotation_amplitude_rad: float = ROTATION_AMPLITUDE_RAD,
 ) -> NDArray[np.float64]:
-    """Eq. 11 angles from a precomputed :func:`g_basis` (m, 5) and :func:`wing_coefficients`.
+    """Eq. 11 angles on a precomputed :func:`g_basis` (m, 5) for ``params`` (gamma, alpha_l,
+    alpha_r).
 
     Returns ``q`` (m, 2, 2) ``[sample, wing, (phi, varphi)]`` [rad]; the plant node calls it every
     wingbeat on a basis it computed once.
     """
-    c, s, g = (basis[:, i, None] for i in range(3))
-    q = np.empty((basis.shape[0], 2, 2))
-    q[:, :, 0] = stroke_amplitude_rad * (c + coefficients[None, :, 0] * g)
-    q[:, :, 1] = rotation_amplitude_rad * (s + coefficients[None, :, 1] * g)
-    return q
+    E = motion_tensor(float(stroke_amplitude_rad), float(rotation_amplitude_rad))
+    C = np.tensordot(command_terms(*params), E[:, :, 0], axes=1)  # (wing, angle, basis)
+    return (basis @ C.reshape(-1, N_BASIS).T).reshape(-1, 2, 2)
 
 
 def desired_motion(
@@ -83,10 +121,10 @@ def desired_motion(
     gamma: float,
     alpha_l: float,
     alpha_r: float,
-    stroke_amplitude_rad: float = np.pi / 3.0,
-    rotation_amplitude_rad: float = np.pi / 4.0,
+    stroke_amplitude_rad: float = STROKE_AMPLITUDE_RAD,
+    rotation_amplitude_rad: float = ROTATION_AMPLITUDE_RAD,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Eq. 11 angles and their time derivatives.
+    """Eq. 11 angles and their time derivatives (from :func:`motion_tensor`).
 
     Parameters
     ----------
@@ -103,17 +141,10 @@ def desired_motion(
         ``[sample, wing (0 left, 1 right), angle (phi, varphi)]`` in rad, rad/unit, rad/unit^2.
     """
     b = g_basis(np.atleast_1d(theta))
-    k = wing_coefficients(gamma, alpha_l, alpha_r)
-    c, s, _, dg, ddg = (b[:, i, None] for i in range(5))
-    a_s, a_r = stroke_amplitude_rad, rotation_amplitude_rad
-    q = desired_angles(b, k, a_s, a_r)
-    qd = np.empty_like(q)
-    qdd = np.empty_like(q)
-    qd[:, :, 0] = omega * a_s * (-s + k[None, :, 0] * dg)
-    qdd[:, :, 0] = omega**2 * a_s * (-c + k[None, :, 0] * ddg)
-    qd[:, :, 1] = omega * a_r * (c + k[None, :, 1] * dg)
-    qdd[:, :, 1] = omega**2 * a_r * (-s + k[None, :, 1] * ddg)
-    return q, qd, qdd
+    E = motion_tensor(float(stroke_amplitude_rad), float(rotation_amplitude_rad))
+    C = np.tensordot(command_terms(gamma, alpha_l, alpha_r), E, axes=1)  # (wing, k, angle, basis)
+    out = np.einsum('mb,wkab->kmwa', b, C)
+    return out[0], omega * out[1], omega**2 * out[2]
 
 
 def corner_parameters() -> NDArray[np.float64]:

@@ -17,6 +17,7 @@ import numpy as np
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 
 from .errors import PlantConfigError
+from .kinematics import ROTATION_AMPLITUDE_RAD, STROKE_AMPLITUDE_RAD
 
 Matrix3 = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
 Matrix2 = tuple[tuple[float, float], tuple[float, float]]
@@ -28,6 +29,8 @@ BODY_TRIM_FILE = Path(__file__).with_name('data') / 'body_trim.json'
 NOTES_HINGE_LEFT_M = (-0.66e-3, 1.58e-3, 2.64e-3)
 # Smallest number of fine steps per wingbeat allowed by issue 3 (item 6).
 MIN_STEPS_PER_WINGBEAT = 100
+#: Thorax actuator limit |u_i| <= 10 uNm (paper, Sec. IV and Fig. 5b).
+INPUT_LIMIT_UNM = 10.0
 
 
 def _finite(name: str, value: object) -> np.ndarray:
@@ -121,7 +124,7 @@ class ThoraxParams:
     B0_mg_mm2_ms: Matrix2 = _THORAX['B0']
     K0_uNm_rad: Matrix2 = _THORAX['K0']
     T0: Matrix2 = _THORAX['T0']
-    input_limit_uNm: float = 10.0  # noqa: N815 (unit suffix, docs/architecture.md)
+    input_limit_uNm: float = INPUT_LIMIT_UNM  # noqa: N815 (unit suffix, docs/architecture.md)
 
     def __post_init__(self) -> None:
         _spd('thorax.M0_mg_mm2', self.M0_mg_mm2, 2)
@@ -144,8 +147,8 @@ class KinematicsParams:
     nominal_frequency_hz : frequency used by ``reset(thorax='steady')`` [Hz]; 150 Hz (paper).
     """
 
-    stroke_amplitude_rad: float = math.pi / 3.0
-    rotation_amplitude_rad: float = math.pi / 4.0
+    stroke_amplitude_rad: float = STROKE_AMPLITUDE_RAD
+    rotation_amplitude_rad: float = ROTATION_AMPLITUDE_RAD
     nominal_frequency_hz: float = WINGBEAT_FREQUENCY_HZ
 
     def __post_init__(self) -> None:
@@ -234,24 +237,3 @@ class PlantConfig:
     kinematics: KinematicsParams = field(default_factory=KinematicsParams)
     aero: AeroParams = field(default_factory=AeroParams)
     numerics: NumericsParams = field(default_factory=NumericsParams)
-
-
-@dataclass(frozen=True)
-class KinematicCommand:
-    """One wingbeat's command: Eq. 11 parameters and the wingbeat frequency.
-
-    ``gamma``, ``alpha_l``, ``alpha_r`` are saturated to [-1, 1] (docs/architecture.md);
-    ``frequency_hz`` must be finite and > 0. NaN anywhere raises PlantConfigError.
-    """
-
-    gamma: float = 0.0
-    alpha_l: float = 0.0
-    alpha_r: float = 0.0
-    frequency_hz: float = WINGBEAT_FREQUENCY_HZ
-
-    def __post_init__(self) -> None:
-        for name in ('gamma', 'alpha_l', 'alpha_r'):
-            v = _finite(f'command.{name}', getattr(self, name))
-            object.__setattr__(self, name, float(np.clip(v, -1.0, 1.0)))
-        _positive('command.frequency_hz', self.frequency_hz)
-        object.__setattr__(self, 'frequency_hz', float(self.frequency_hz))

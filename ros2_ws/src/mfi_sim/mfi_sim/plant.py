@@ -4,10 +4,9 @@ Per fine step (``steps_per_wingbeat`` per wingbeat, fixed ``dt = 1 / (f n)``):
 
 1. Thorax (Eq. 9, per wing, mg mm ms units) integrated by RK4 from the feed-forward inputs
    ``u = sat(T0^-1 (M0 q_d'' + B0 q_d' + K0 q_d))`` of the Eq. 11 motion ``q_d`` (closed form in
-   the
-   wingbeat phase), saturated at +-``input_limit_uNm``. The wing's *actual* motion is what the
-   thorax
-   integration gives.
+   the wingbeat phase: ``kinematics.motion_tensor``, the one definition, passed to the kernel as
+   an array), saturated at +-``input_limit_uNm`` (the actuator limit, not a clip of the command).
+   The wing's *actual* motion is what the thorax integration gives.
 2. Aerodynamics (``aero.wing_load``) from the actual wing state at each sample (step end), with
    the wing acceleration from Eq. 9 and that sample's input.
    The coupling is one-way, wing motion -> body: the thorax matrices were calibrated as the whole
@@ -38,14 +37,16 @@ import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mfi_common.command import KinematicCommand, check_frequency, check_parameters
 from mfi_common.rotation import matrix_from_euler
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 
 from . import aero as _aero
 from . import dynamics as _dynamics
 from .dynamics import FASTMATH, reorthonormalise, rkmk4_step
 from .errors import PlantConfigError
-from .kinematics import g_basis
-from .params import KinematicCommand, PlantConfig
+from .kinematics import desired_motion, g_basis, motion_tensor
+from .params import PlantConfig
 
 __all__ = [
     'BatchPlant',
@@ -55,7 +56,6 @@ __all__ = [
     'PlantState',
     'WingbeatResult',
     'initial_rotation',
-    'mean_euler_angles',
 ]
 
 # Thorax constants vector layout (thorax units): M0, B0, K0, T0, T0^-1, M0^-1 (row-major 2x2 each),
@@ -93,26 +93,6 @@ def _turn_angle(x, y, px, py):
     return math.atan2(s, c)
 
 
-@nb.njit(cache=True, fastmath=FASTMATH)
-def _mean_euler_samples(Rs):
-    """Mean of sample-wise unwrapped Z-Y-X Euler angles of Rs (n, 3, 3), wrapped to (-pi, pi]."""
-    n = Rs.shape[0]
-    out = np.zeros(3)
-    prev = np.zeros(3)
-    for i in range(n):
-        e0 = math.atan2(Rs[i, 2, 1], Rs[i, 2, 2])
-        e1 = -math.asin(min(1.0, max(-1.0, Rs[i, 2, 0])))
-        e2 = math.atan2(Rs[i, 1, 0], Rs[i, 0, 0])
-        for j, e in enumerate((e0, e1, e2)):
-            if i > 0:
-                e = prev[j] + _wrap_pi(e - prev[j])
-            prev[j] = e
-            out[j] += e
-    for j in range(3):
-        out[j] = _wrap_pi(out[j] / n)
-    return out
-
-
 @nb.njit(cache=True, inline='always', fastmath=FASTMATH)
 def _accel(TH, q0, q1, v0, v1, u0, u1):
     """Thorax q'' = M0^-1 (T0 u - B0 q' - K0 q) [rad/ms^2]."""
@@ -138,28 +118,24 @@ def _inputs(G, wing, basis, j, umax):
 
 
 @nb.njit(cache=True, fastmath=FASTMATH)
-def input_gains(G, gamma, alpha_l, alpha_r, om, a_s, a_r, TH):
+def input_gains(G, gamma, alpha_l, alpha_r, om, EQ11, TH):
     """Fill G (2, 2, 5): unsaturated inputs u = G[wing] @ (cos, sin, g, g', g'') of Eq. 11.
 
-    ``om`` in rad/ms; the Eq. 11 angles are linear in the phase basis, so is the inverse dynamics.
+    ``EQ11`` is the Eq. 11 map :func:`mfi_sim.kinematics.motion_tensor` (4, 2, 3, 2, 5), ``om``
+    the angular frequency in rad/ms: the desired angles and their time derivatives are linear in
+    the phase basis, so is the inverse dynamics ``T0^-1 (M0 q'' + B0 q' + K0 q)``.
     """
+    P = np.empty((6, 5))
     for wing in range(2):
-        kp = 0.5 * gamma if wing == 0 else -0.5 * gamma
-        kv = alpha_l if wing == 0 else alpha_r
         # rows: (q_phi, q_varphi, qd_phi, qd_varphi, qdd_phi, qdd_varphi) on the basis
-        P = np.zeros((6, 5))
-        P[0, 0] = a_s
-        P[0, 2] = a_s * kp
-        P[1, 1] = a_r
-        P[1, 2] = a_r * kv
-        P[2, 1] = -om * a_s
-        P[2, 3] = om * a_s * kp
-        P[3, 0] = om * a_r
-        P[3, 3] = om * a_r * kv
-        P[4, 0] = -om * om * a_s
-        P[4, 4] = om * om * a_s * kp
-        P[5, 1] = -om * om * a_r
-        P[5, 4] = om * om * a_r * kv
+        for k in range(3):
+            scale = 1.0 if k == 0 else (om if k == 1 else om * om)
+            for a in range(2):
+                for m in range(5):
+                    P[2 * k + a, m] = scale * (
+                        EQ11[0, wing, k, a, m] + gamma * EQ11[1, wing, k, a, m]
+                        + alpha_l * EQ11[2, wing, k, a, m] + alpha_r * EQ11[3, wing, k, a, m]
+                    )
         for m in range(5):
             f0 = TH[_TH_M] * P[4, m] + TH[_TH_M + 1] * P[5, m]
             f0 += TH[_TH_B] * P[2, m] + TH[_TH_B + 1] * P[3, m]
@@ -254,7 +230,7 @@ def thorax_step_matrix(TH, h, P):
 
 @nb.njit(cache=True, fastmath=FASTMATH)
 def wingbeat_kernel(
-    R, W, X, cmd, basis, TH, kin, AC, hinge, J, Jinv, record,
+    R, W, X, cmd, basis, TH, EQ11, AC, hinge, J, Jinv, record,
     R_out, W_out, U_out, Q_out, tau_out, F_out, means,
 ):  # fmt: skip
     """Advance N insects by one wingbeat each, in place.
@@ -264,8 +240,9 @@ def wingbeat_kernel(
     R : (N, 3, 3) body-to-fixed rotation; W : (N, 3) body rate [rad/s];
     X : (N, 2, 4) thorax state per wing (phi, varphi [rad], phi', varphi' [rad/ms]).
     cmd : (N, 4) (gamma, alpha_l, alpha_r, frequency [Hz]).
-    basis : (2 n + 1, 5) phase basis at the half steps; TH thorax constants; kin (A_s, A_r) [rad];
-    AC aero constants; hinge (2, 3) [m]; J, Jinv (3, 3).
+    basis : (2 n + 1, 5) phase basis at the half steps; TH thorax constants; EQ11 the Eq. 11 map
+    (4, 2, 3, 2, 5) of :func:`mfi_sim.kinematics.motion_tensor`; AC aero constants; hinge (2, 3)
+    [m]; J, Jinv (3, 3).
     record : if False the per-sample outputs are not written (they may be 1-sample dummies).
     R_out (N, n, 3, 3), W_out (N, n, 3), U_out (N, n, 2, 2) [uNm], Q_out (N, n, 2, 2) [rad],
     tau_out (N, n, 3) [N m], F_out (N, n, 3) [N] : samples after each fine step.
@@ -278,7 +255,6 @@ def wingbeat_kernel(
     N = R.shape[0]
     n = (basis.shape[0] - 1) // 2
     umax = TH[_TH_UMAX]
-    a_s, a_r = kin[0], kin[1]
     G = np.empty((2, 2, 5))
     P = np.empty((4, 10))
     xs = np.empty((2, 4))
@@ -298,7 +274,7 @@ def wingbeat_kernel(
         om = TWO_PI * f / MS_PER_S  # rad/ms
         h_ms = MS_PER_S / (f * n)
         h_s = h_ms / MS_PER_S
-        input_gains(G, cmd[k, 0], cmd[k, 1], cmd[k, 2], om, a_s, a_r, TH)
+        input_gains(G, cmd[k, 0], cmd[k, 1], cmd[k, 2], om, EQ11, TH)
         thorax_step_matrix(TH, h_ms, P)
         # --- pass 1: thorax (RK4 as the linear map P) and aerodynamics at the samples ---
         for wing in range(2):
@@ -444,23 +420,6 @@ def flush_stale_kernel_cache(dispatchers, sources=KERNEL_SOURCES) -> bool:
 flush_stale_kernel_cache([wingbeat_kernel])
 
 
-def mean_euler_angles(R_samples: ArrayLike) -> NDArray[np.float64]:
-    """Wingbeat-mean Euler angles (roll, pitch, yaw) [rad] of samples R (..., n, 3, 3).
-
-    Z-Y-X Euler angles of every sample are unwrapped along the samples (so a yaw passing +-pi does
-    not average to 0), averaged, and the mean is wrapped to (-pi, pi]. This is the same computation
-    the plant kernel does for ``WingbeatResult.mean_euler_rad``. Near pitch = +-90 deg the Euler
-    angles are singular and so is their mean.
-    """
-    R = np.asarray(R_samples, dtype=float)
-    if R.ndim < 3 or R.shape[-2:] != (3, 3):
-        raise PlantConfigError(f'R_samples must have shape (..., n, 3, 3), got {R.shape}')
-    lead = R.shape[:-3]
-    flat = R.reshape(-1, *R.shape[-3:])
-    out = np.array([_mean_euler_samples(np.ascontiguousarray(x)) for x in flat])
-    return out.reshape(*lead, 3)
-
-
 def initial_rotation(
     roll: float = 0.0, pitch: float = 0.0, yaw: float = 0.0
 ) -> NDArray[np.float64]:
@@ -512,7 +471,8 @@ class WingbeatResult:
     torque_body_Nm, force_body_N : (..., n, 3) aerodynamic torque about the CoM and force, body
     frame.
     mean_euler_rad (..., 3), mean_omega_rad_s (..., 3), mean_torque_body_Nm (..., 3),
-    mean_force_body_N (..., 3) : means over the n samples (Euler: see :func:`mean_euler_angles`).
+    mean_force_body_N (..., 3) : means over the n samples (Euler: see
+    :func:`mfi_common.rotation.mean_euler_angles`).
     """
 
     index: int
@@ -577,9 +537,8 @@ class BatchPlant:
                 [c.thorax.input_limit_uNm],
             ]
         )
-        self._kin = np.array(
-            [c.kinematics.stroke_amplitude_rad, c.kinematics.rotation_amplitude_rad]
-        )
+        k = c.kinematics
+        self._EQ11 = np.array(motion_tensor(k.stroke_amplitude_rad, k.rotation_amplitude_rad))
         self._AC = _aero.planform_constants(c.aero)
         h = np.array(c.body.hinge_left_m, dtype=float)
         self._hinge = np.array([h, h * np.array([1.0, -1.0, 1.0])])
@@ -626,10 +585,10 @@ class BatchPlant:
             self._X[...] = 0.0
         elif thorax == 'steady':
             k = self.config.kinematics
-            om = TWO_PI * k.nominal_frequency_hz / MS_PER_S
-            self._X[...] = np.array(
-                [k.stroke_amplitude_rad, 0.0, 0.0, om * k.rotation_amplitude_rad]
-            )
+            om = TWO_PI * k.nominal_frequency_hz / MS_PER_S  # rad/ms
+            q, qd, _ = desired_motion(0.0, om, 0.0, 0.0, 0.0, k.stroke_amplitude_rad,
+                                      k.rotation_amplitude_rad)
+            self._X[...] = np.concatenate([q[0], qd[0]], axis=-1)
         self._t[...] = 0.0
         self._index = 0
 
@@ -679,23 +638,15 @@ class BatchPlant:
             raise PlantConfigError(
                 f'commands must have shape ({N}, 3) (gamma, alpha_l, alpha_r), got {u.shape}'
             )
-        if not np.all(np.isfinite(u)):
-            raise PlantConfigError(
-                'commands (gamma, alpha_l, alpha_r) must be finite (no NaN or inf)')
-        f = np.broadcast_to(np.asarray(frequency_hz, dtype=float), (N,))
-        if not np.all(np.isfinite(f)) or np.any(f <= 0.0):
-            raise PlantConfigError(
-                f'frequency_hz must be finite and > 0, got {np.asarray(frequency_hz)}'
-            )
         cmd = np.empty((N, 4))
-        cmd[:, :3] = np.clip(u, -1.0, 1.0)
-        cmd[:, 3] = f
+        cmd[:, :3] = check_parameters(u)  # validated, never clipped (mfi_common.command)
+        cmd[:, 3] = np.broadcast_to(check_frequency(frequency_hz), (N,))
         return cmd
 
     def step_wingbeat(
         self,
         commands: ArrayLike,
-        frequency_hz: ArrayLike = 150.0,
+        frequency_hz: ArrayLike = WINGBEAT_FREQUENCY_HZ,
         record: bool = True,
         out: WingbeatResult | None = None,
     ) -> WingbeatResult:
@@ -703,7 +654,8 @@ class BatchPlant:
 
         Parameters
         ----------
-        commands : (N, 3) or (3,) (gamma, alpha_l, alpha_r), saturated to [-1, 1].
+        commands : (N, 3) or (3,) (gamma, alpha_l, alpha_r), each in [-1, 1]: an entry outside
+            (or non-finite) raises CommandError (mfi_common.command), it is not clipped.
         frequency_hz : scalar or (N,) wingbeat frequency [Hz], > 0.
         record : False skips the per-sample arrays (fields None; means only), for speed.
         out : a previous result of this plant whose sample arrays are reused for this one (it
@@ -742,7 +694,7 @@ class BatchPlant:
         t, R_out, W_out, U_out, Q_out, tau_out, F_out = self._sample_arrays(record, out)
         means = np.empty((N, 12))
         wingbeat_kernel(
-            self._R, self._W, self._X, cmd, self._basis, self._TH, self._kin, self._AC,
+            self._R, self._W, self._X, cmd, self._basis, self._TH, self._EQ11, self._AC,
             self._hinge, self._J, self._Jinv, record,
             R_out, W_out, U_out, Q_out, tau_out, F_out, means,
         )  # fmt: skip

@@ -26,7 +26,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from mfi_common import topics
+from mfi_common import command, topics
 from mfi_common.ros import conversions as conv
 from mfi_common.ros import qos
 from mfi_common.ros.barrier import (
@@ -49,12 +49,7 @@ from mfi_msgs.msg import (
     TruthState,
 )
 from mfi_msgs.srv import ResetPlant
-from mfi_sim.kinematics import (
-    desired_angles,
-    g_basis,
-    wing_coefficients,
-)
-from mfi_sim.params import KinematicCommand as CoreCommand
+from mfi_sim.kinematics import desired_angles, g_basis
 from mfi_sim.params import NumericsParams, PlantConfig
 from mfi_sim.plant import Plant
 from mfi_sim.trim import hover_rate_offset
@@ -173,7 +168,7 @@ class PlantNode(Node):
 
         self.plant = Plant(PlantConfig(numerics=NumericsParams(steps_per_wingbeat=steps)))
         # Load (or compile) the numba kernel now, not in the first wingbeat: one throwaway step.
-        Plant(self.plant.config).step_wingbeat(CoreCommand())
+        Plant(self.plant.config).step_wingbeat(command.KinematicCommand())
         # Eq. 11 targets at the sample phases 2 pi (i + 1) / n: the (cos, sin, g) basis is the
         # same every wingbeat, so only the per-wingbeat coefficients are computed in _fly.
         self._basis = g_basis(2.0 * np.pi * np.arange(1, steps + 1) / steps)
@@ -204,9 +199,9 @@ class PlantNode(Node):
         self.expected_subscribers = declare_expected_subscribers(self)
         self.steady = steady_clock()
 
-        self.pending: dict[int, conv.Command] = {}
+        self.pending: dict[int, command.KinematicCommand] = {}
         self._rate_offset: np.ndarray | None = None
-        self.last_command: conv.Command | None = None
+        self.last_command: command.KinematicCommand | None = None
         self.started = False
         self._reset_state(self.initial_euler, self.initial_omega, thorax=self.initial_thorax)
         self.t_start_wall = self.steady.now()
@@ -374,22 +369,15 @@ class PlantNode(Node):
             prev = self.pending[max(older)] if older else self.last_command
             params = prev.params if prev else (0.0, 0.0, 0.0)
             freq = prev.frequency_hz if prev else self.hold_frequency_hz
-            cmd = conv.Command(self.expected, *params, freq)
+            cmd = command.KinematicCommand(*params, freq, index=self.expected)
         for k in [k for k in self.pending if k < self.expected]:
             del self.pending[k]
         self._fly(cmd)
 
     # --- flying and publishing ------------------------------------------------------------
 
-    def _fly(self, cmd: conv.Command) -> None:
-        wb = self.plant.step_wingbeat(
-            CoreCommand(
-                gamma=cmd.gamma,
-                alpha_l=cmd.alpha_l,
-                alpha_r=cmd.alpha_r,
-                frequency_hz=cmd.frequency_hz,
-            )
-        )
+    def _fly(self, cmd: command.KinematicCommand) -> None:
+        wb = self.plant.step_wingbeat(cmd)
         start_ns = self.end_ns
         self.end_ns = start_ns + round(conv.NS_PER_S / cmd.frequency_hz)
         self.index = cmd.index
@@ -433,11 +421,11 @@ class PlantNode(Node):
         if self.num_wingbeats and self.expected >= self.num_wingbeats and self.mode == 'paced':
             self._finish()  # paced never waits for a command
 
-    def _desired(self, cmd: conv.Command) -> np.ndarray:
+    def _desired(self, cmd: command.KinematicCommand) -> np.ndarray:
         """Eq. 11 target angles at the samples (n, wing, (phi, varphi)) [rad]."""
         k = self.plant.config.kinematics
-        return desired_angles(self._basis, wing_coefficients(cmd.gamma, cmd.alpha_l, cmd.alpha_r),
-                              k.stroke_amplitude_rad, k.rotation_amplitude_rad)
+        return desired_angles(self._basis, cmd.params, k.stroke_amplitude_rad,
+                              k.rotation_amplitude_rad)
 
     def _publish_clock(self) -> None:
         self.clock_pub.publish(ClockMsg(clock=conv.time_msg(self.end_ns)))

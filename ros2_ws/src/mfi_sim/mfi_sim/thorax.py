@@ -26,7 +26,13 @@ from scipy import linalg, optimize
 
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 
-from .kinematics import corner_parameters, desired_motion
+from .kinematics import (
+    ROTATION_AMPLITUDE_RAD,
+    STROKE_AMPLITUDE_RAD,
+    corner_parameters,
+    desired_motion,
+)
+from .params import INPUT_LIMIT_UNM
 
 # Wingbeat frequency of the paper [Hz] and in thorax units [rad/ms] (Eq. 10: w = 2 pi 150 rad/s).
 F_PAPER_HZ = WINGBEAT_FREQUENCY_HZ
@@ -37,8 +43,6 @@ SEED_Q = np.array([SEED_AMPLITUDE_RAD, -1j * SEED_AMPLITUDE_RAD])
 # Eq. 10 inputs u_i = a_i sin(wt - p_i) [uNm, rad] (paper, Sec. IV).
 EQ10_AMPLITUDE_UNM = np.array([5.64, 6.48])
 EQ10_PHASE_RAD = np.array([2.67, 2.47])
-# Actuator limit |u_i| <= 10 uNm (paper, Sec. IV and Fig. 5b).
-INPUT_LIMIT_UNM = 10.0
 # Steady motion within 3 wingbeats from rest (paper: "2-3 wingbeats"); "steady" = error below 5%
 # of the amplitude (the usual 5% settling band).
 SETTLING_WINGBEATS_MAX = 3.0
@@ -166,7 +170,7 @@ def settling_wingbeats(
     else:
         q, qd, _ = desired_motion(np.array([0.0]), w, gamma, alpha_l, alpha_r)
         x0 = np.concatenate([q[0, 0], qd[0, 0]])
-        amp = np.array([np.pi / 3.0, np.pi / 4.0])
+        amp = np.array([STROKE_AMPLITUDE_RAD, ROTATION_AMPLITUDE_RAD])
     period = 2.0 * np.pi / w
     n_steps = round(horizon_wingbeats * samples_per_wingbeat)
     t = np.arange(1, n_steps + 1) * (period / samples_per_wingbeat)

@@ -24,7 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .params import BODY_TRIM_FILE, BodyParams, KinematicCommand, PlantConfig
+from mfi_common.command import KinematicCommand
+
+from .params import BODY_TRIM_FILE, BodyParams, PlantConfig
 
 #: Wingbeats flown from the steady thorax state before the mean torque is read: the thorax
 #: settles to 5% in 1.4 wingbeats from rest (docs/plant.md), and from 'steady' it starts on orbit.

@@ -15,6 +15,7 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, Quaternion, TwistStamped
 
+from mfi_common import command
 from mfi_common.errors import MfiCommonError
 from mfi_common.timing import NS_PER_S
 from mfi_msgs.msg import (
@@ -63,21 +64,6 @@ def _vec(a) -> np.ndarray:
 
 # --- commands ---------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class Command:
-    """A validated kinematic command: Eq. 11 parameters for wingbeat `index`."""
-
-    index: int
-    gamma: float
-    alpha_l: float
-    alpha_r: float
-    frequency_hz: float
-
-    @property
-    def params(self) -> tuple[float, float, float]:
-        return (self.gamma, self.alpha_l, self.alpha_r)
-
-
 def command_msg(index: int, params, frequency_hz: float, start_ns: int) -> KinematicCommand:
     msg = KinematicCommand()
     msg.header.stamp = time_msg(start_ns)
@@ -87,18 +73,15 @@ def command_msg(index: int, params, frequency_hz: float, start_ns: int) -> Kinem
     return msg
 
 
-def command_from_msg(msg: KinematicCommand) -> Command:
-    """Validate a KinematicCommand (finite, parameters in [-1, 1], frequency > 0)."""
-    values = (msg.gamma, msg.alpha_l, msg.alpha_r, msg.frequency_hz)
-    if not all(math.isfinite(v) for v in values):
-        raise MessageError('KinematicCommand contains non-finite values')
-    for name, v in zip(('gamma', 'alpha_l', 'alpha_r'), values[:3], strict=True):
-        if not KinematicCommand.PARAM_MIN <= v <= KinematicCommand.PARAM_MAX:
-            raise MessageError(f'KinematicCommand.{name} = {v} outside '
-                               f'[{KinematicCommand.PARAM_MIN}, {KinematicCommand.PARAM_MAX}]')
-    if not msg.frequency_hz > 0.0:
-        raise MessageError(f'KinematicCommand.frequency_hz = {msg.frequency_hz} must be > 0')
-    return Command(int(msg.wingbeat_index), *(float(v) for v in values))
+def command_from_msg(msg: KinematicCommand) -> command.KinematicCommand:
+    """The core command of a message, validated by the core's one rule (finite, parameters in
+    [-INPUT_LIMIT, INPUT_LIMIT], frequency > 0); a violation is a MessageError (rejected, not
+    clipped)."""
+    try:
+        return command.KinematicCommand(msg.gamma, msg.alpha_l, msg.alpha_r, msg.frequency_hz,
+                                        msg.wingbeat_index)
+    except command.CommandError as err:
+        raise MessageError(f'KinematicCommand: {err}') from err
 
 
 # --- plant output -----------------------------------------------------------------------------
