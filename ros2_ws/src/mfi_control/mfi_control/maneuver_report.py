@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mfi_common.rotation import wrap_angle
+
 from .errors import ControlConfigError, ShapeError
 from .metrics import maneuver_report, thorax_continuity, thorax_limits
 
@@ -199,7 +201,7 @@ def maneuver_metrics(
     _thorax_layout_check(record)
     angles = record.truth[:, :3]
     if axis is None:
-        dev = np.angle(np.exp(1j * (angles - target)))
+        dev = wrap_angle(angles - target)
         report: dict = {
             'name': name,
             'n_wingbeats': record.n_wingbeats,
@@ -220,7 +222,7 @@ def maneuver_metrics(
         report = maneuver_report(angles, target, AXES.index(axis), record.thorax_uNm, name=name,
                                  wingbeat_period_s=record.period_s)
     err = record.y - record.truth
-    err[:, :3] = np.angle(np.exp(1j * err[:, :3]))
+    err[:, :3] = wrap_angle(err[:, :3])
     names = ('roll', 'pitch', 'yaw', 'w_x', 'w_y', 'w_z')
     report['sensor_error'] = {
         'rms': dict(zip(names, np.sqrt(np.mean(err**2, 0)).tolist(), strict=True)),

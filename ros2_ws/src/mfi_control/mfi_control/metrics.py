@@ -12,6 +12,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from mfi_common.rotation import wrap_angle
+
 from .errors import ControlConfigError, ShapeError
 
 __all__ = [
@@ -221,9 +223,7 @@ def maneuver_report(
     report['step'] = step_metrics(ang[:, axis], float(target[axis]))
     others = [i for i in range(3) if i != axis]
     report['peak_off_axis_deviation_rad'] = {
-        ('roll', 'pitch', 'yaw')[i]: float(
-            np.max(np.abs(np.angle(np.exp(1j * (ang[:, i] - target[i])))))
-        )
+        ('roll', 'pitch', 'yaw')[i]: float(np.max(np.abs(wrap_angle(ang[:, i] - target[i]))))
         for i in others
     }
     settling = report['step']['settling_time_wingbeats']

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import linalg, optimize
 
+from mfi_common.rotation import wrap_angle
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 
 from .kinematics import (
@@ -72,8 +73,7 @@ def phasor_from_sine(amplitude: NDArray, phase_rad: NDArray) -> NDArray[np.compl
 def sine_from_phasor(X: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Inverse of :func:`phasor_from_sine`: ``(a, p)`` with ``p`` wrapped to (-pi, pi]."""
     X = np.asarray(X)
-    p = -(np.angle(X) + np.pi / 2.0)
-    p = np.angle(np.exp(1j * p))
+    p = wrap_angle(-(np.angle(X) + np.pi / 2.0))
     return np.abs(X), p
 
 
