@@ -26,10 +26,11 @@ pytestmark = pytest.mark.core
 MSG = Path(__file__).resolve().parents[2] / 'ros2_ws' / 'src' / 'mfi_msgs' / 'msg'
 
 
-def test_input_limit_is_the_papers_box():
-    # Paper Sec. V: Eq. 11 is parameterised on [-1, 1]^3.
+def test_input_limit_and_frequency_are_the_papers():
+    # Paper Sec. V: Eq. 11 is parameterised on [-1, 1]^3; Secs. I and IV: the MFI flaps at 150 Hz.
     assert INPUT_LIMIT == 1.0
     assert PARAMETER_NAMES == ('gamma', 'alpha_l', 'alpha_r')
+    assert WINGBEAT_FREQUENCY_HZ == 150.0
 
 
 @pytest.mark.parametrize(('kwargs', 'field'), [
