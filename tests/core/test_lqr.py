@@ -1,9 +1,13 @@
-"""LQR design against closed forms, controller behaviour, model file validation, closed loop."""
+"""LQR design against closed forms, controller behaviour, model file validation, and the closed
+loop on the real batch plant with the sensors (the paper's maneuvers, as scenarios/ fly them)."""
+
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
-from mfi_control.campaign import RigidBodySurrogate, simulate_closed_loop, truth_measurement
+from mfi_control.closed_loop import fly_closed_loop
 from mfi_control.errors import (
     ControllerInputError,
     GainError,
@@ -18,12 +22,18 @@ from mfi_control.lqr import (
     riccati_residual,
     wrap_angle,
 )
-from mfi_control.metrics import step_metrics
+from mfi_control.metrics import step_metrics, thorax_continuity, thorax_limits
 from mfi_control.model_file import IdentifiedModel, load_model, save_model
 
 pytestmark = pytest.mark.core
 
 T = 1.0 / 150.0
+ROOT = Path(__file__).resolve().parents[2]
+SHIPPED_MODEL = ROOT / 'ros2_ws' / 'src' / 'mfi_control' / 'config' / 'identified_model.yaml'
+#: Sensor noise seeds flown side by side (one insect each).
+SEEDS = (0, 1, 2, 3)
+#: The paper's band: a step has settled once within 5% of its size (metrics.step_metrics).
+BAND = 0.05
 
 
 def structured_model():
@@ -121,21 +131,54 @@ def test_error_saturation_is_plain_lqr_for_small_errors():
     np.testing.assert_allclose(sat.step(y), plain.step(y))
 
 
-def test_closed_loop_on_nonlinear_surrogate_settles_yaw_step():
-    A, B = structured_model()  # the surrogate's true wingbeat model (its damping, authority)
-    c = LqrController(design_lqr(A, B).K)
-    res = simulate_closed_loop(
-        RigidBodySurrogate(),
-        truth_measurement,
-        c,
-        np.eye(3),
-        np.zeros(3),
-        [0, 0, np.pi / 2, 0, 0, 0],
-        150,
-    )
-    m = step_metrics(res.truth[:, 2], np.pi / 2)
-    assert m['settled']
+def fly_scenario(name: str, large_angle: str | None = None):
+    """Fly scenarios/<name>.yaml's initial state, setpoint and length on the batch plant with the
+    shipped model and the paper's Q, R, once per noise seed; returns (record, design, axis)."""
+    cfg = yaml.safe_load((ROOT / 'scenarios' / f'{name}.yaml').read_text())
+    init, sp = cfg['initial'], cfg['setpoint']
+    mode = large_angle or cfg['nodes']['controller']['parameters']['large_angle']
+    model = load_model(SHIPPED_MODEL)
+    controllers = []
+    for _ in SEEDS:
+        c, design = LqrController.from_model(model, config=ControllerConfig(large_angle=mode))
+        c.set_setpoint([sp['roll'], sp['pitch'], sp['yaw'], 0.0, 0.0, 0.0])
+        controllers.append(c)
+    res = fly_closed_loop(controllers, (init['roll'], init['pitch'], init['yaw']),
+                          cfg['run']['num_wingbeats'], SEEDS, init['angular_velocity'])
+    return res, design, ('roll', 'pitch', 'yaw').index(cfg['maneuver']['axis'])
+
+
+def assert_within_limits(res) -> None:
     assert np.all(np.abs(res.u) <= 1.0)
+    for th in res.thorax_input_uNm:
+        assert thorax_limits(th)['within_limit']
+        assert thorax_continuity(th)['continuous']
+
+
+def test_yaw_90_settles_on_the_plant_as_fast_as_the_designed_poles_say():
+    res, design, axis = fly_scenario('yaw_90')
+    # The slowest designed mode decays as |z|^k: inside the band after ln(BAND) / ln|z| wingbeats;
+    # the nonlinear plant with the sensors in the loop must do no worse.
+    bound = np.log(BAND) / np.log(np.max(np.abs(design.poles)))
+    for truth in res.truth:
+        m = step_metrics(truth[:, axis], 0.0, settling_fraction=BAND)
+        assert m['settled'] and m['settling_time_wingbeats'] <= bound
+        assert abs(m['step_rad'] + np.pi / 2) < 0.05 and m['overshoot_percent'] < 100 * BAND
+        assert np.all(np.abs(truth[-1, :2]) < np.radians(2.0))  # roll and pitch held level
+    assert_within_limits(res)
+
+
+def test_upside_down_recovers_with_tilt_recovery_and_not_with_the_plain_loop():
+    # Near 180 deg the ocelli roll collapses (docs/control.md): the plain saturated LQR pushes with
+    # ~1% of its authority and is still tens of degrees off after the scenario's 200 wingbeats.
+    res, _, axis = fly_scenario('upside_down')
+    plain, _, _ = fly_scenario('upside_down', large_angle='none')
+    for truth in res.truth:
+        m = step_metrics(truth[:, axis], 0.0, settling_fraction=BAND)
+        assert m['settled'] and abs(m['step_rad']) > np.radians(170.0)
+    for truth in plain.truth:
+        assert not step_metrics(truth[:, axis], 0.0, settling_fraction=BAND)['settled']
+    assert_within_limits(res)
 
 
 def _ocelli_reading(roll_rad: float, yaw_rad: float = 0.3):

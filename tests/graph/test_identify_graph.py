@@ -7,22 +7,20 @@ module and shared by the tests.
 
 from __future__ import annotations
 
-import sys
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from mfi_bringup.campaign_graph import fly_graph, load_experiment_bags
 from mfi_control.bag_dataset import load_bags
-from mfi_control.campaign import PlanConfig, fly_batch, plan_experiments, plan_segments
+from mfi_control.errors import InsufficientDataError
+from mfi_control.experiments import PlanConfig, fly_batch, plan_experiments, plan_segments
+from mfi_control.fit_report import FitRequest, fit_bags
 from mfi_control.identification import IdentificationConfig, identify
 
 pytestmark = pytest.mark.graph
-
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / 'scripts'))
-import identify as identify_cmd  # noqa: E402
 
 # Small campaign: 3 x 25 wingbeats = 72 triples; the fit's rule of 10 triples per parameter
 # (12 with the input-lag term) is relaxed to 5 for this size, the gate is off so both paths keep
@@ -35,7 +33,7 @@ SMALL = IdentificationConfig(min_triples_per_parameter=5)
 def campaign(tmp_path_factory):
     run_dir = tmp_path_factory.mktemp('identify_graph')
     exps = plan_experiments(PLAN)
-    bags = identify_cmd.fly_graph(exps, run_dir, jobs=2, noiseless=True)
+    bags = fly_graph(exps, run_dir, jobs=2, noiseless=True)
     return exps, bags
 
 
@@ -54,7 +52,7 @@ def test_graph_campaign_records_one_complete_bag_per_experiment(campaign):
 
 def test_bag_path_and_batch_path_give_the_same_model(campaign):
     exps, bags = campaign
-    from_bags = identify_cmd.load_experiment_bags(bags, exps)
+    from_bags = load_experiment_bags(bags, exps)
     from_batch = fly_batch(exps, noiseless=True)
     for a, b in zip(from_bags, from_batch, strict=True):
         # Same plant kernel and sensor cores: zero-noise measurements agree to round-off.
@@ -67,17 +65,17 @@ def test_bag_path_and_batch_path_give_the_same_model(campaign):
         np.testing.assert_allclose(fa.B, fb.B, atol=1e-5 * np.abs(fb.B).max())
 
 
-def test_fit_command_on_the_bags_writes_a_loadable_model(campaign, tmp_path):
+def test_fit_on_the_bags_writes_a_loadable_model_and_nothing_when_refused(campaign, tmp_path):
     from mfi_control.model_file import load_model
 
     _, bags = campaign
     plan = replace(PLAN, n_experiments=len(bags))
     out = tmp_path / 'model.yaml'
-    # Too few triples for the default rule of 10 per parameter: a clear error, exit status 2.
-    assert identify_cmd.main(['fit', *map(str, bags), '--out', str(out)]) == 2
-    s = identify_cmd.run(
-        'fit', out, plan, bags=bags, validation_bag=bags[0], identification=SMALL, progress=False
-    )
+    # Too few triples for the default rule of 10 per parameter: refused, nothing written.
+    with pytest.raises(InsufficientDataError, match='too few samples'):
+        fit_bags(bags, FitRequest(out=out), plan)
+    assert not out.exists() and not out.with_suffix('.report').exists()
+    s = fit_bags(bags, FitRequest(out=out, identification=SMALL), plan, validation_bag=bags[0])
     model = load_model(out)
     assert model.provenance['bags'] and model.provenance['source'] == 'bags'
     assert set(s['validation']) == {'sensors', 'truth'}

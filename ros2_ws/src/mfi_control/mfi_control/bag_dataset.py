@@ -1,10 +1,10 @@
 """Identification data from a recorded bag (ROS-free: mfi_common.bags over rosbags).
 
 One bag of an open-loop experiment (scripts/identify.py, scenarios/identify.yaml) becomes an
-:class:`~mfi_control.campaign.ExperimentRecord`, aligned by wingbeat index per the timing contract
-(docs/architecture.md): the readings of wingbeat k (ocelli roll and pitch, compass yaw, halteres
-rates: the y(k) the controller sees) yield the command with wingbeat_index k + 1, which the plant
-flies in wingbeat k + 1. So u(k) of Eq. 12 is the command of index k + 1.
+:class:`~mfi_control.experiments.ExperimentRecord`, aligned by wingbeat index per the timing
+contract (docs/architecture.md): the readings of wingbeat k (ocelli roll and pitch, compass yaw,
+halteres rates: the y(k) the controller sees) yield the command with wingbeat_index k + 1, which
+the plant flies in wingbeat k + 1. So u(k) of Eq. 12 is the command of index k + 1.
 
 * y(k): wingbeat k of all three sensor topics (the pre-flight hold, index -1, is left out);
 * flown(k): mfi/command with wingbeat_index k; the command of index K (sent after the last
@@ -12,9 +12,11 @@ flies in wingbeat k + 1. So u(k) of Eq. 12 is the command of index k + 1.
 * truth(k): mfi/truth/state mean_state, when the bag has it (validation against truth).
 
 Repeated messages of one index (the plant's hello retry of the hold, re-sent identical replies)
-are collapsed to the first. Errors (:class:`BagDatasetError` and the identification errors, all
-ValueError) name the bag and the problem: a missing topic, too few wingbeats, a gap in the
-wingbeat index of a topic, or readings that do not cover the same wingbeats.
+are collapsed to the first. A list of bags holds each experiment once: a bag given twice (by path
+or as a copy with the same recording) is refused. Errors (:class:`BagDatasetError` and the
+identification errors, all ValueError) name the bag and the problem: a missing topic, too few
+wingbeats, a gap in the wingbeat index of a topic, or readings that do not cover the same
+wingbeats.
 """
 
 from __future__ import annotations
@@ -24,8 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .campaign import ExperimentRecord
+from mfi_common import topics
+
 from .errors import IndexGapError, InsufficientDataError, MfiControlError
+from .experiments import ExperimentRecord
 
 __all__ = [
     'COMMAND_TOPIC',
@@ -38,13 +42,11 @@ __all__ = [
     'load_bags',
 ]
 
-# Topic names (mfi_common.topics is the single definition, but it is a ROS-side module; these
-# are its values, checked against it in tests/core/test_bag_dataset.py).
-OCELLI_TOPIC = 'mfi/sensors/ocelli'
-COMPASS_TOPIC = 'mfi/sensors/compass'
-HALTERES_TOPIC = 'mfi/sensors/halteres'
-COMMAND_TOPIC = 'mfi/command'
-TRUTH_TOPIC = 'mfi/truth/state'
+OCELLI_TOPIC = topics.OCELLI
+COMPASS_TOPIC = topics.COMPASS
+HALTERES_TOPIC = topics.HALTERES
+COMMAND_TOPIC = topics.COMMAND
+TRUTH_TOPIC = topics.TRUTH
 SENSOR_TOPICS = (OCELLI_TOPIC, COMPASS_TOPIC, HALTERES_TOPIC)
 REQUIRED_TOPICS = (*SENSOR_TOPICS, COMMAND_TOPIC)
 
@@ -197,7 +199,22 @@ def load_bag(path: str | Path, require_truth: bool = False) -> ExperimentRecord:
 
 
 def load_bags(paths: Sequence[str | Path], require_truth: bool = False) -> list[ExperimentRecord]:
-    """:func:`load_bag` of each path (in order)."""
+    """:func:`load_bag` of each path (in order); BagDatasetError if a bag comes twice."""
     if not paths:
         raise BagDatasetError('no bags given')
-    return [load_bag(p, require_truth) for p in paths]
+    seen: dict[Path, str] = {}
+    for p in paths:
+        key = Path(p).resolve()
+        if key in seen:
+            raise BagDatasetError(f'{p}: bag given twice (also as {seen[key]}); each experiment '
+                                  'counts once')
+        seen[key] = str(p)
+    records = [load_bag(p, require_truth) for p in paths]
+    recordings: dict[bytes, str] = {}
+    for r in records:
+        key = r.y.tobytes() + r.flown.tobytes()
+        if key in recordings:
+            raise BagDatasetError(f'{r.name}: the same recording as {recordings[key]} (a copy of '
+                                  'one bag); each experiment counts once')
+        recordings[key] = r.name
+    return records

@@ -523,16 +523,26 @@ def identify(
     )
 
 
-def predict_open_loop(A: np.ndarray, B: np.ndarray, x0: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Open-loop prediction x(k+1) = A x(k) + B u(k) from x(0) = x0.
+def predict_open_loop(
+    A: np.ndarray,
+    B: np.ndarray,
+    x0: np.ndarray,
+    u: np.ndarray,
+    B_prev: np.ndarray | None = None,
+) -> np.ndarray:
+    """Open-loop prediction x(k+1) = A x(k) + B u(k) [+ B_prev u(k-1)] from x(0) = x0.
 
     Parameters
     ----------
     A : ndarray, shape (6, 6)
     B : ndarray, shape (6, 3)
+        Coefficient of u(k): the model's B, or ``B_now`` of a delayed-input fit.
     x0 : ndarray, shape (6,)
     u : ndarray, shape (K, 3)
         u[k] drives step k -> k + 1 (u[K-1] unused).
+    B_prev : ndarray, shape (6, 3), optional
+        Coefficient of u(k-1) (delayed-input fit, :func:`fit_unconstrained`); a segment holds no
+        input before u(0), so u(-1) = u(0).
 
     Returns
     -------
@@ -544,6 +554,8 @@ def predict_open_loop(A: np.ndarray, B: np.ndarray, x0: np.ndarray, u: np.ndarra
     x[0] = x0
     for k in range(u.shape[0] - 1):
         x[k + 1] = A @ x[k] + B @ u[k]
+        if B_prev is not None:
+            x[k + 1] += B_prev @ u[max(k - 1, 0)]
     return x
 
 
@@ -558,7 +570,9 @@ class ValidationResult:
     rms_error : ndarray, shape (6,)
         RMS of predicted - measured [rad, rad/s].
     nrmse : ndarray, shape (6,)
-        rms_error divided by the normaliser of ``normalisation``.
+        rms_error divided by the normaliser of ``normalisation``. A state whose normaliser is zero
+        (a constant measured signal, e.g. an axis without noise or excitation) has no relative
+        error: its nrmse is 0 when the prediction matches it exactly and inf otherwise (never NaN).
     normalisation : str
         'range': max - min of the measured signal; 'rms': RMS of the measured signal.
     """
@@ -575,12 +589,16 @@ class ValidationResult:
         return bool(np.all(self.nrmse[:_N_ANGLES] < ANGLE_NRMSE_TARGET))
 
     def as_dict(self) -> dict:
-        """JSON-safe summary."""
+        """JSON-safe summary; an infinite nrmse (see the class) is written as None and its state
+        named in ``constant_states``."""
         return {
             'n_wingbeats': int(self.measured.shape[0]),
             'normalisation': self.normalisation,
             'rms_error': {n: float(v) for n, v in zip(STATE_NAMES, self.rms_error, strict=True)},
-            'nrmse': {n: float(v) for n, v in zip(STATE_NAMES, self.nrmse, strict=True)},
+            'nrmse': {n: float(v) if np.isfinite(v) else None
+                      for n, v in zip(STATE_NAMES, self.nrmse, strict=True)},
+            'constant_states': [n for n, v in zip(STATE_NAMES, self.nrmse, strict=True)
+                                if not np.isfinite(v)],
             'angles_within_target': self.angles_within_target,
             'target': ANGLE_NRMSE_TARGET,
         }
@@ -591,33 +609,36 @@ def validate_open_loop(
     B: np.ndarray,
     segment: Segment,
     normalisation: str = 'range',
+    B_prev: np.ndarray | None = None,
 ) -> ValidationResult:
     """Predict a fresh experiment open loop from its first measured state (Fig. 8).
 
     Parameters
     ----------
     A, B : ndarray
-        Model.
+        Model (B: the coefficient of u(k), see :func:`predict_open_loop`).
     segment : Segment
         The recorded experiment (y measured, u recorded).
     normalisation : {'range', 'rms'}
         Normaliser of the RMS error per state: the measured signal's range (max - min, default; it
         does not reward a signal with a large offset) or its RMS.
+    B_prev : ndarray, optional
+        Coefficient of u(k-1) (the delayed-input term of the fit).
     """
     if normalisation not in ('range', 'rms'):
         raise ControlConfigError(
             f"normalisation: expected 'range' or 'rms', found {normalisation!r}")
     if segment.y.shape[0] < 2:
         raise InsufficientDataError(f'{segment.name}: validation needs at least 2 wingbeats')
-    pred = predict_open_loop(A, B, segment.y[0], segment.u)
-    err = pred - segment.y
-    rms = np.sqrt(np.mean(err**2, axis=0))
+    pred = predict_open_loop(A, B, segment.y[0], segment.u, B_prev)
+    rms = np.sqrt(np.mean((pred - segment.y) ** 2, axis=0))
     if normalisation == 'range':
         scale = np.ptp(segment.y, axis=0)
     else:
         scale = np.sqrt(np.mean(segment.y**2, axis=0))
-    with np.errstate(divide='ignore', invalid='ignore'):
-        nrmse = np.where(scale > 0, rms / np.where(scale > 0, scale, 1.0), np.inf)
+    constant = scale == 0.0
+    nrmse = np.where(constant, np.where(rms == 0.0, 0.0, np.inf),
+                     rms / np.where(constant, 1.0, scale))
     return ValidationResult(
         predicted=pred, measured=segment.y, rms_error=rms, nrmse=nrmse, normalisation=normalisation
     )
@@ -640,7 +661,9 @@ def plot_validation(
     for j, ax in enumerate(axes.flat):
         ax.plot(k, np.degrees(result.measured[:, j]), '-', label='simulation')
         ax.plot(k, np.degrees(result.predicted[:, j]), '--', label='LTI model')
-        ax.set_title(f'{STATE_NAMES[j]}  (nRMSE {100 * result.nrmse[j]:.1f}%)')
+        e = result.nrmse[j]
+        ax.set_title(f'{STATE_NAMES[j]}  (nRMSE '
+                     + (f'{100 * e:.1f}%)' if np.isfinite(e) else 'undefined: constant signal)'))
         ax.set_ylabel(units[j])
         ax.grid(True, alpha=0.3)
         if j >= _N_ANGLES:

@@ -84,15 +84,6 @@ def beta_shape(r1: float, r2: float) -> tuple[float, float]:
     return r1 * s, (1.0 - r1) * s
 
 
-def chord_m(r_m: NDArray, aero: AeroParams) -> NDArray[np.float64]:
-    """Planform chord [m] at span ``r_m`` [m] from the hinge (mean chord =
-    ``aero.mean_chord_m``)."""
-    p, q = beta_shape(aero.r1, aero.r2)
-    x = np.clip(np.asarray(r_m, dtype=float) / aero.wing_length_m, 0.0, 1.0)
-    norm = math.gamma(p) * math.gamma(q) / math.gamma(p + q)
-    return aero.mean_chord_m * x ** (p - 1.0) * (1.0 - x) ** (q - 1.0) / norm
-
-
 def span_integral(aero: AeroParams, k: int, m: int) -> float:
     """``int_0^R c(r)^k r^m dr`` [m^(k+m+1)], by algebraic-weight quadrature (exact endpoint
     powers)."""
