@@ -9,13 +9,14 @@ the poles at |z| ~ 0.97 need ~110 wingbeats; docs/control.md).
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
+
+from mfi_bringup.maneuver_flight import fly
 
 pytestmark = pytest.mark.graph
 
@@ -33,13 +34,6 @@ N_WINGBEATS = 80
 SETTLING_BOUND_WINGBEATS = 60
 
 
-def _fly_module():
-    spec = importlib.util.spec_from_file_location('fly', ROOT / 'scripts' / 'fly.py')
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def physics_model(path: Path) -> Path:
     A = np.eye(6)
     A[:3, 3:] = PERIOD_S * np.eye(3)
@@ -55,8 +49,7 @@ def physics_model(path: Path) -> Path:
 
 
 def test_yaw_90_through_the_graph_settles_within_limits(tmp_path):
-    fly = _fly_module()
-    metrics = fly.run(
+    metrics = fly(
         ROOT / 'scenarios' / 'yaw_90.yaml',
         tmp_path / 'run',
         physics_model(tmp_path / 'model.yaml'),
@@ -66,6 +59,7 @@ def test_yaw_90_through_the_graph_settles_within_limits(tmp_path):
     )
     on_disk = json.loads((tmp_path / 'run' / 'metrics.json').read_text())
     assert on_disk['step'] == metrics['step']
+    assert on_disk['pacing'] is None  # lockstep: the plant waits for every command
     assert (tmp_path / 'run' / 'yaw_90.png').stat().st_size > 0
     assert metrics['n_wingbeats'] >= N_WINGBEATS - 1
     step = metrics['step']

@@ -1,0 +1,91 @@
+"""Mistakes at scripts/identify.py, fly.py and demo.py: one line on stderr naming the file, key
+or value and what is allowed, a non-zero exit, no traceback, nothing written; and printing that
+survives a closed pipe. Everything here fails before a graph would start (no ROS runs)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from experiment_bags import write_experiment_bag
+
+pytestmark = pytest.mark.core
+
+ROOT = Path(__file__).resolve().parents[2]
+SCRIPTS = ROOT / 'scripts'
+BAD_INPUT = 2
+
+
+def run(script: str, *args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(SCRIPTS / script), *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+
+
+def one_line_error(proc: subprocess.CompletedProcess, *needles: str) -> None:
+    assert proc.returncode == BAD_INPUT, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and 'Traceback' not in proc.stderr, proc.stderr
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+
+
+def test_identify_fit_refuses_a_bag_given_twice_and_a_bag_without_segments(tmp_path):
+    rng = np.random.default_rng(2)
+    bag = write_experiment_bag(tmp_path / 'bag', rng.normal(scale=0.01, size=(20, 6)),
+                               np.zeros((21, 3)))
+    out = tmp_path / 'm.yaml'
+    one_line_error(run('identify.py', 'fit', bag, bag, '--out', out, cwd=tmp_path),
+                   'identify:', str(bag), 'given twice')
+    one_line_error(run('identify.py', 'fit', bag, '--out', out, cwd=tmp_path),
+                   'no usable segment', str(bag), '20 wingbeats', 'excitation absent')
+    assert not out.exists() and not out.with_suffix('.report').exists()
+
+
+@pytest.mark.parametrize(('args', 'needles'), [
+    (('fit', 'missing_bag', '--out', 'm.yaml'), ('missing_bag',)),
+    (('fit', 'b', '--fit', 'best'), ("--fit: invalid choice: 'best'", 'structured')),
+    (('campaign', '--batch', '--experiments', '0'), ('n_experiments', '>= 1', '0')),
+    (('campaign', '--batch', '--amplitude', '2'), ('amplitude', '[0, 1]')),
+    (('campaign', '--batch', '--amplitude', '1,2'), ('--amplitude', "'1,2'")),
+])
+def test_identify_bad_arguments_are_one_line(tmp_path, args, needles):
+    one_line_error(run('identify.py', *args, cwd=tmp_path), *needles)
+    assert not any(tmp_path.iterdir())
+
+
+def test_fly_and_demo_bad_input_is_one_line_and_nothing_flies(tmp_path):
+    scenario = yaml.safe_load((ROOT / 'scenarios' / 'yaw_90.yaml').read_text())
+    scenario['setpoint'] = {'roll': 0.0, 'yawn': 0.0}
+    typo = tmp_path / 'typo.yaml'
+    typo.write_text(yaml.safe_dump(scenario))
+    out = tmp_path / 'run'
+    one_line_error(run('fly.py', typo, '--out', out, cwd=tmp_path),
+                   'fly:', 'setpoint.yawn: unknown key', "('roll', 'pitch', 'yaw')")
+    one_line_error(run('fly.py', tmp_path / 'none.yaml', cwd=tmp_path), 'none.yaml')
+    one_line_error(run('fly.py', ROOT / 'scenarios' / 'yaw_90.yaml', '--model', 'nope.yaml',
+                       '--out', out, cwd=tmp_path), '--model nope.yaml: no such file')
+    one_line_error(run('fly.py', typo, '--allow-late', '-1', cwd=tmp_path),
+                   '--allow-late: -1', '>= 0')
+    one_line_error(run('demo.py', '--model', 'nope.yaml', '--out', out, cwd=tmp_path),
+                   'demo:', '--model nope.yaml: no such file')
+    assert not out.exists()
+
+
+def test_printing_survives_a_reader_that_has_gone(tmp_path):
+    # `fly.py ... | head`: after the pipe closes the program carries on and ends cleanly.
+    done = tmp_path / 'done'
+    code = ('from mfi_control.cli import say\n'
+            'for i in range(20000):\n'
+            '    say("line", i)\n'
+            f'open({str(done)!r}, "w").write("ok")\n')
+    proc = subprocess.Popen([sys.executable, '-c', code], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.readline()
+    proc.stdout.close()  # the reader goes away (head has read its lines)
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0 and 'Error' not in err, err
+    assert done.read_text() == 'ok'
