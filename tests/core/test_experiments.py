@@ -120,5 +120,5 @@ def test_a_constant_measured_state_has_a_documented_nrmse_never_nan():
     assert np.isinf(missed.nrmse[1]) and np.isinf(missed.nrmse[4])  # constant, missed: inf
     assert not missed.angles_within_target
     d = missed.as_dict()
-    assert d['nrmse']['pitch'] is None and d['constant_states'] == ['pitch', 'w_y']
+    assert d['nrmse']['pitch'] is None and d['nrmse_undefined'] == ['pitch', 'w_y']
     json.loads(json.dumps(d), parse_constant=lambda c: pytest.fail(f'non-JSON {c}'))

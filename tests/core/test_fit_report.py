@@ -46,7 +46,7 @@ def test_batch_campaign_identifies_the_plants_torque_map_and_writes_the_report(t
     assert on_disk['model_fit'] == summary['model_fit'] == 'structured'
     assert set(on_disk['validation']) == {'sensors', 'truth'}
     for entry in on_disk['validation'].values():  # Fig. 8 of a fresh 50-wingbeat experiment
-        assert entry['n_wingbeats'] == 50 and not entry['constant_states']
+        assert entry['n_wingbeats'] == 50 and not entry['nrmse_undefined']
         assert set(entry['nrmse_with_input_lag_term']) == set(entry['nrmse'])
     for png in ('validation_fig8.png', 'validation_fig8_truth.png'):
         assert (report / png).stat().st_size > 0

@@ -64,8 +64,9 @@ def check_report_keys(config: dict) -> None:
 
 def plant_stats(log_dir: Path) -> dict | None:
     """The plant's final counters from its log (None if it did not finish a flight)."""
-    for log in sorted(Path(log_dir).glob('*.log')):
-        for m in _STATS_RE.finditer(log.read_text(errors='replace')):
+    for log in sorted(Path(log_dir).glob('*.log')):  # plant.log, or composed.log
+        m = _STATS_RE.search(log.read_text(errors='replace'))
+        if m:
             return {'wingbeats': int(m.group(1)), **ast.literal_eval(m.group(2))}
     return None
 
@@ -100,6 +101,7 @@ def pacing_report(config: dict, run_dir: Path, bag: Path, allowed_late: int = 0)
     if plant.get('mode', 'lockstep') != 'paced':
         return None
     rtf = float(plant['real_time_factor'])
+    tick_s = 1.0 / (float(plant.get('frequency_hz', WINGBEAT_FREQUENCY_HZ)) * rtf)  # wall/wingbeat
     stats = plant_stats(run_dir / 'logs') or {}
     try:
         late = late_wingbeats(bag)
@@ -122,8 +124,7 @@ def pacing_report(config: dict, run_dir: Path, bag: Path, allowed_late: int = 0)
         'late_commands_source': source,
         'wingbeats_flown_on_an_older_command': None if late is None else int(late.sum()),
         'longest_late_streak_wingbeats': streak,
-        'longest_late_streak_wall_s': None if streak is None else (
-            streak / (WINGBEAT_FREQUENCY_HZ * rtf)),
+        'longest_late_streak_wall_s': None if streak is None else streak * tick_s,
         'allowed_late_commands': int(allowed_late),
         'degraded': count > allowed_late,
     }

@@ -590,14 +590,14 @@ class ValidationResult:
 
     def as_dict(self) -> dict:
         """JSON-safe summary; an infinite nrmse (see the class) is written as None and its state
-        named in ``constant_states``."""
+        named in ``nrmse_undefined``."""
         return {
             'n_wingbeats': int(self.measured.shape[0]),
             'normalisation': self.normalisation,
             'rms_error': {n: float(v) for n, v in zip(STATE_NAMES, self.rms_error, strict=True)},
             'nrmse': {n: float(v) if np.isfinite(v) else None
                       for n, v in zip(STATE_NAMES, self.nrmse, strict=True)},
-            'constant_states': [n for n, v in zip(STATE_NAMES, self.nrmse, strict=True)
+            'nrmse_undefined': [n for n, v in zip(STATE_NAMES, self.nrmse, strict=True)
                                 if not np.isfinite(v)],
             'angles_within_target': self.angles_within_target,
             'target': ANGLE_NRMSE_TARGET,
