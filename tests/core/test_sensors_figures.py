@@ -5,6 +5,7 @@ import pytest
 import sensor_figures
 
 from mfi_sensors import report
+from mfi_sensors.figures import plot_sensors
 from mfi_sensors.synthetic import flapping_maneuver
 
 pytestmark = pytest.mark.core
@@ -12,7 +13,7 @@ pytestmark = pytest.mark.core
 
 def test_plot_sensors_writes_png(tmp_path):
     R, om, _ = flapping_maneuver(n_wingbeats=4, steps_per_wingbeat=100)
-    path = sensor_figures.plot_sensors(R, om, tmp_path)
+    path = plot_sensors(R, om, tmp_path)
     assert path.exists() and path.stat().st_size > 10_000
 
 
