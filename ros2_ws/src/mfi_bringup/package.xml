@@ -8,17 +8,19 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>mfi_common</exec_depend>
+  <exec_depend>domain_coordinator</exec_depend>
   <exec_depend>mfi_msgs</exec_depend>
+  <exec_depend>mfi_common</exec_depend>
   <exec_depend>mfi_sim</exec_depend>
   <exec_depend>mfi_sensors</exec_depend>
   <exec_depend>mfi_control</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
-  <exec_depend>domain_coordinator</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>iproute2</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -8,12 +8,15 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>mfi_msgs</exec_depend>
+  <exec_depend>mfi_common</exec_depend>
   <exec_depend>mfi_sim</exec_depend>
   <exec_depend>mfi_sensors</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>python3-control-pip</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

@@ -9,11 +9,11 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>mfi_msgs</exec_depend>
-  <exec_depend>mfi_sim</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>mfi_common</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 
