@@ -3,8 +3,9 @@
 
     scripts/launch.py scenarios/yaw_90.yaml [--run-dir runs/yaw_90] [--set run.num_wingbeats=50]
 
-Exit status 0 if every node ran and stopped cleanly, 1 if a node failed (it is named), 130 on
-Ctrl-C.
+Exit status 0 if every node ran and stopped cleanly; 1 if a node failed (it is named, with the
+error line of its log); 2 if the scenario or a --set is refused before anything starts (one line
+naming the key, the value and what is allowed; nothing is created); 130 on Ctrl-C.
 """
 
 from __future__ import annotations
@@ -14,7 +15,12 @@ import sys
 import time
 from pathlib import Path
 
-from mfi_bringup.launcher import LaunchResult, apply_overrides, load_config, run
+from mfi_bringup.launcher import LaunchError, LaunchResult, apply_overrides, load_config, run
+
+#: Exit status of a refused configuration (as a command-line usage error).
+EXIT_CONFIG_ERROR = 2
+#: Exit status of an interrupted run (128 + SIGINT, as shells report it).
+EXIT_INTERRUPTED = 130
 
 
 def launch(scenario: str | Path, run_dir: str | Path | None = None,
@@ -35,10 +41,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--host', help='start only the nodes of this host (one launcher per '
                         'machine; see docs/distributed.md)')
     args = parser.parse_args(argv)
-    result = launch(args.scenario, args.run_dir, args.set, args.host)
+    try:
+        result = launch(args.scenario, args.run_dir, args.set, args.host)
+    except LaunchError as err:
+        print(f'launch.py: {err}', file=sys.stderr)
+        return EXIT_CONFIG_ERROR
     if result.ok:
         return 0
-    return 130 if result.failed == ['launcher'] else 1
+    return EXIT_INTERRUPTED if result.failed == ['launcher'] else 1
 
 
 if __name__ == '__main__':

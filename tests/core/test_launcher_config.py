@@ -30,9 +30,11 @@ def test_expected_subscribers_follow_the_graph() -> None:
         assert got[f'mfi/sensors/{sensor}'] == 2
     assert got['mfi/command'] == 2
     assert got['mfi/truth/state'] == 1 and got['mfi/plant/thorax'] == 1
-    # Every node gets the same table (each looks up its own publishers).
+    # Every node that declares it gets the same table (each looks up its own publishers); the
+    # recorder publishes no data and declares no such parameter, so it is given none.
+    assert 'expected_subscribers' not in params['recorder']
     assert all(p['expected_subscribers'] == params['plant']['expected_subscribers']
-               for p in params.values())
+               for name, p in params.items() if name != 'recorder')
     # Without a recorder, one subscriber fewer everywhere it recorded.
     bare = _expected(node_parameters(config, bag=None))
     assert bare['mfi/plant/wingbeat'] == 3 and 'mfi/truth/state' not in bare

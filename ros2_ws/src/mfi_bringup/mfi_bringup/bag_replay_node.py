@@ -39,9 +39,10 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
+from mfi_bringup.node_params import BAG_REPLAY_PARAMS
 from mfi_common import bags, topics
 from mfi_common.ros import qos
-from mfi_common.ros.params import ParameterError, declare
+from mfi_common.ros.params import ParameterError, declare_all
 from mfi_common.ros.runner import main_for
 from mfi_common.timing import NS_PER_S
 from mfi_msgs.msg import (
@@ -57,15 +58,6 @@ NODE_NAME = 'bag_replay'
 EXIT_LIVENESS = 3
 #: Exit status when the start-up barrier is not met in time.
 EXIT_STARTUP = 4
-#: Default liveness bound [s, wall]: far above a controller's per-wingbeat work (~ms), short
-#: enough that a dead peer ends the run quickly.
-DEFAULT_LIVENESS_TIMEOUT_S = 5.0
-#: Default start-up bound [s, wall]: process start and localhost discovery take a few seconds.
-DEFAULT_STARTUP_TIMEOUT_S = 30.0
-#: Bounds of the timeouts [s]: 10 ms (below that, scheduling noise) to one hour.
-MIN_TIMEOUT_S, MAX_TIMEOUT_S = 0.01, 3600.0
-#: Bounds of the paced real-time factor [-].
-MIN_RTF, MAX_RTF = 1e-3, 1e3
 #: Period of the supervision timer [s, wall]: barrier checks, liveness and pacing resolution.
 TICK_S = 0.005
 #: The replayed streams in publication order within a wingbeat, with their types.
@@ -144,20 +136,10 @@ class BagReplayNode(Node):
     def _setup(self) -> None:
         self.done_code: int | None = None
         self.error: str | None = None
-        path = declare(self, 'bag', '', 'Bag directory to replay.')
-        self.mode = declare(self, 'mode', 'lockstep', 'Time mode.', choices=['lockstep', 'paced'])
-        self.rtf = declare(self, 'real_time_factor', 1.0, 'Paced: sim seconds per wall second.',
-                           low=MIN_RTF, high=MAX_RTF)
-        self.liveness_s = declare(self, 'liveness_timeout_s', DEFAULT_LIVENESS_TIMEOUT_S,
-                                  'Lockstep: bound on the wait for each command [s].',
-                                  low=MIN_TIMEOUT_S, high=MAX_TIMEOUT_S)
-        self.startup_s = declare(self, 'startup_timeout_s', DEFAULT_STARTUP_TIMEOUT_S,
-                                 'Bound on the start-up barrier [s].',
-                                 low=MIN_TIMEOUT_S, high=MAX_TIMEOUT_S)
-        wait_for = declare(self, 'wait_for', [''],
-                           'Nodes whose ready Heartbeat is awaited before the first wingbeat.')
-        self.compare = declare(self, 'compare_commands', True,
-                               "Compare received commands with the bag's.")
+        p = declare_all(self, BAG_REPLAY_PARAMS)
+        path, self.mode, self.rtf = p['bag'], p['mode'], p['real_time_factor']
+        self.liveness_s, self.startup_s = p['liveness_timeout_s'], p['startup_timeout_s']
+        wait_for, self.compare = p['wait_for'], p['compare_commands']
         if not path:
             raise ParameterError("parameter 'bag' is required: a recorded bag directory")
         try:

@@ -3,9 +3,11 @@
 from mfi_common import topics
 from mfi_common.node_spec import NodeSpec
 
+from .node_params import BAG_REPLAY_PARAMS, RECORDER_PARAMS
+
 NODES = (
     NodeSpec('mfi_bringup', 'recorder_node', 'mfi_bringup.recorder_node:RecorderNode',
-             records=True),
+             records=True, params=RECORDER_PARAMS),
     NodeSpec('mfi_bringup', 'bag_replay_node', 'mfi_bringup.bag_replay_node:BagReplayNode',
-             subscribes=(topics.COMMAND,), owns_time=True),
+             subscribes=(topics.COMMAND,), owns_time=True, params=BAG_REPLAY_PARAMS),
 )

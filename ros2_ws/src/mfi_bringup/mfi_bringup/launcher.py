@@ -8,28 +8,27 @@ its part. What it guarantees:
   limited to localhost, with `use_sim_time` for every node but the plant, which owns time;
 - the plant waits for every other node to report ready (start-up barrier; no sleeps);
 - each node's output goes to <run_dir>/logs/<node>.log;
-- the run ends when the plant has flown its wingbeats; then every node is stopped (SIGINT, then
-  SIGTERM, then SIGKILL after bounded waits), the bag is closed, and the result says whether
-  anything failed; a node that dies ends the run early and is named; Ctrl-C stops everything.
+- the run ends when the plant has flown its wingbeats (`run.num_wingbeats`; 'unbounded' flies
+  until stopped, the recorder's size budget bounding the bag); then every node is stopped
+  (SIGINT, then SIGTERM, then SIGKILL after bounded waits), the bag is closed, and the result
+  says whether anything failed; a node that dies ends the run early and is named; Ctrl-C stops
+  everything.
 
-YAML schema (see scenarios/*.yaml):
+Before anything starts (no run folder, no domain, no process), the scenario is checked whole
+(mfi_bringup.scenario): a mistake is a LaunchError naming the key, the value and what is allowed,
+which scripts/launch.py prints as one line (exit 2). A node that fails once started is named with
+the error line of its own log; a run that recorded nothing leaves no bag behind.
 
-    run: {name, num_wingbeats, mode: lockstep|paced, real_time_factor, composition:
-          separate|composed, domain_id: auto|int, seed, wall_timeout_s, liveness_timeout_s}
-    initial: {roll, pitch, yaw, angular_velocity: [wx, wy, wz], thorax: steady|rest}  # rad, rad/s
-    setpoint: {roll, pitch, yaw}                                     # rad (controller)
-    record: {storage: mcap|sqlite3} | false
-    nodes: {<name>: {package, executable, parameters: {...}, host: <host name, optional>}}
-    hosts: {<host name>: {address: <IPv4>, netns: <network namespace, optional>}}  # optional
+Schema: see mfi_bringup.scenario (and scenarios/*.yaml).
 """
 
 from __future__ import annotations
 
 import contextlib
 import copy
-import importlib
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -45,6 +44,22 @@ from mfi_common import topics
 from mfi_common.node_spec import NodeSpec
 
 from . import fastdds_shm
+from .errors import LaunchError, MfiBringupError
+from .scenario import (
+    DEFAULT_WALL_TIMEOUT_S,
+    DEFAULT_WINGBEATS,
+    RECORDER_NODE,
+    apply_overrides,
+    check_config,
+    load_config,
+    node_spec,
+    node_specs,
+    num_wingbeats,
+    time_owner_name,
+)
+
+__all__ = ['LaunchError', 'LaunchResult', 'MfiBringupError', 'apply_overrides', 'load_config',
+           'node_parameters', 'run']
 
 ROOT = Path(__file__).resolve().parents[4] if 'ros2_ws' in Path(__file__).parts else Path.cwd()
 #: Bounds of the stop sequence [s]: SIGINT lets nodes close bags and flush logs.
@@ -54,51 +69,8 @@ POLL_S = 0.1
 #: Fast DDS profile for runs across hosts: UDPv4 only (no shared memory between namespaces).
 UDP_ONLY_PROFILE = Path(__file__).with_name('data') / 'fastdds_udp_only.xml'
 RECORDER = 'recorder'
-
-#: The recorder the launcher adds to every recorded run.
-RECORDER_NODE = ('mfi_bringup', 'recorder_node')
-
-
-class MfiBringupError(ValueError):
-    """Root of every error raised by mfi_bringup."""
-
-
-class LaunchError(MfiBringupError):
-    """A graph description that cannot be run (names the offending key)."""
-
-
-def node_spec(package: str, executable: str, where: str = 'nodes') -> NodeSpec:
-    """The NodeSpec a package declares for `executable` in its ``graph_nodes`` module."""
-    try:
-        declared = importlib.import_module(f'{package}.graph_nodes').NODES
-    except ModuleNotFoundError as exc:
-        if exc.name not in (package, f'{package}.graph_nodes'):
-            raise
-        raise LaunchError(f'{where}: package {package!r} declares no graph nodes '
-                          f'({package}.graph_nodes not found)') from None
-    for spec in declared:
-        if spec.executable == executable:
-            return spec
-    known = ', '.join(sorted(s.executable for s in declared))
-    raise LaunchError(f'{where}: {package} has no node executable {executable!r}; it has: {known}')
-
-
-def _specs(config: dict[str, Any]) -> dict[str, NodeSpec]:
-    """The NodeSpec of every node of the graph, by node name."""
-    out = {}
-    for name, node in config['nodes'].items():
-        if not isinstance(node, dict) or 'package' not in node or 'executable' not in node:
-            raise LaunchError(f'nodes.{name}: needs "package" and "executable"')
-        out[name] = node_spec(node['package'], node['executable'], f'nodes.{name}')
-    return out
-
-
-def _time_owner_name(specs: dict[str, NodeSpec]) -> str:
-    owners = [n for n, s in specs.items() if s.owns_time]
-    if len(owners) != 1:
-        raise LaunchError('nodes: a graph needs exactly one node that owns time (the plant or a '
-                          f'driver such as bag_replay_node); it has {len(owners)}: {owners}')
-    return owners[0]
+#: Bytes of a node's log searched (from its end) for the line that says why it failed.
+ERROR_TAIL_BYTES = 65536
 
 
 @dataclass
@@ -113,28 +85,6 @@ class LaunchResult:
     reason: str = ''
     wall_s: float = 0.0
     domain_id: int = 0
-
-
-def apply_overrides(config: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
-    """``a.b=value`` items (value parsed as YAML) into the nested config (as `--set`)."""
-    for item in overrides:
-        key, sep, value = item.partition('=')
-        if not sep:
-            raise LaunchError(f'--set {item!r}: expected KEY=VALUE')
-        node = config
-        parts = key.split('.')
-        for part in parts[:-1]:
-            node = node.setdefault(part, {})
-        node[parts[-1]] = yaml.safe_load(value)
-    return config
-
-
-def load_config(path: str | Path) -> dict[str, Any]:
-    with open(path) as f:
-        config = yaml.safe_load(f) or {}
-    if not isinstance(config, dict) or 'nodes' not in config:
-        raise LaunchError(f'{path}: a graph needs a "nodes" mapping')
-    return config
 
 
 def _reserve_domain(stack: contextlib.ExitStack, wanted: int | None = None) -> int:
@@ -154,12 +104,13 @@ def _reserve_domain(stack: contextlib.ExitStack, wanted: int | None = None) -> i
 
 
 def node_parameters(config: dict[str, Any], bag: Path | None) -> dict[str, dict[str, Any]]:
-    """Every node's ROS parameters, with the run-level settings filled in."""
-    run = config.get('run', {}) or {}
-    specs = _specs(config)
-    owner = _time_owner_name(specs)
+    """Every node's ROS parameters, with the run-level settings filled in, each checked against
+    (and converted to) the type its node declares. LaunchError for any mistake in `config`."""
+    specs = check_config(config)
+    run = config.get('run') or {}
+    owner = time_owner_name(specs)
     params: dict[str, dict[str, Any]] = {}
-    seed = int(run.get('seed', 0))
+    seed = run.get('seed', 0)
     for name, node in config['nodes'].items():
         spec = specs[name]
         p = dict(node.get('parameters') or {})
@@ -168,38 +119,47 @@ def node_parameters(config: dict[str, Any], bag: Path | None) -> dict[str, dict[
             p.setdefault('seed', seed)
         params[name] = p
     if bag is not None:
+        if RECORDER in params:
+            raise LaunchError(f'nodes.{RECORDER}: the launcher records this run with its own '
+                              f'{RECORDER!r}; rename the node, or set record: false')
+        record = config.get('record') or {}
         specs[RECORDER] = node_spec(*RECORDER_NODE)
-        params[RECORDER] = {
-            'use_sim_time': True,
-            'output': str(bag),
-            'storage': (config.get('record') or {}).get('storage', 'mcap'),
-        }
+        params[RECORDER] = {'use_sim_time': True, 'output': str(bag),
+                            'storage': record.get('storage', 'mcap')}
+        if 'size_budget_bytes' in record:
+            params[RECORDER]['size_budget_bytes'] = record['size_budget_bytes']
     others = [n for n in params if n != owner]
     p = params[owner]
     p.setdefault('wait_for', others if others else [''])
     if specs[owner].plant:
         p.setdefault('mode', run.get('mode', 'lockstep'))
-        p.setdefault('real_time_factor', float(run.get('real_time_factor', 1.0)))
-        p.setdefault('num_wingbeats', int(run.get('num_wingbeats', 100)))
+        p.setdefault('real_time_factor', run.get('real_time_factor', 1.0))
+        wingbeats = num_wingbeats(run, specs[owner])
+        p.setdefault('num_wingbeats', DEFAULT_WINGBEATS if wingbeats is None else wingbeats)
         if 'liveness_timeout_s' in run:
-            p.setdefault('liveness_timeout_s', float(run['liveness_timeout_s']))
-        init = config.get('initial') or {}
-        for key in ('roll', 'pitch', 'yaw'):
-            if key in init:
-                p.setdefault(f'initial.{key}', float(init[key]))
-        if 'thorax' in init:
-            p.setdefault('initial.thorax', str(init['thorax']))
-        if 'angular_velocity' in init:
-            p.setdefault('initial.angular_velocity', [float(v) for v in init['angular_velocity']])
+            p.setdefault('liveness_timeout_s', run['liveness_timeout_s'])
+        for key, value in (config.get('initial') or {}).items():
+            p.setdefault(f'initial.{key}', value)
     sp = config.get('setpoint') or {}
     for name, spec in specs.items():
         if spec.setpoint:
-            for key in ('roll', 'pitch', 'yaw'):
-                if key in sp:
-                    params[name].setdefault(f'setpoint.{key}', float(sp[key]))
+            for key, value in sp.items():
+                params[name].setdefault(f'setpoint.{key}', value)
     expected = expected_subscribers(specs, params)
-    for p in params.values():
-        p.setdefault('expected_subscribers', list(expected) or [''])
+    for name, p in params.items():
+        if 'expected_subscribers' in specs[name].parameters():
+            p.setdefault('expected_subscribers', list(expected) or [''])
+    for name, p in params.items():  # what the launcher filled in, checked as the node will
+        table = specs[name].parameters()
+        for key, value in p.items():
+            where = f'nodes.{name}.parameters.{key}'
+            if key not in table:
+                raise LaunchError(f'{where}: {specs[name].executable} declares no parameter '
+                                  f'{key!r} (given by the launcher for the run settings)')
+            try:
+                p[key] = table[key].check(value, where)
+            except ValueError as err:
+                raise LaunchError(str(err)) from None
     return params
 
 
@@ -317,7 +277,7 @@ def _time_owner(config: dict[str, Any], procs: dict[str, subprocess.Popen]) -> s
     """The process whose end ends the run: the plant (or a driver that owns time)."""
     if 'composed' in procs:
         return 'composed'
-    owner = _time_owner_name(_specs(config))
+    owner = time_owner_name(node_specs(config))
     return owner if owner in procs else None
 
 
@@ -369,36 +329,87 @@ def _stop_group(procs: dict[str, subprocess.Popen]) -> None:
                 p.wait(timeout=max(0.0, deadline - time.monotonic()))
 
 
+def _stderr(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
+
+
+def error_line(log_file: Path) -> str:
+    """The line of a node's log that says why it failed: its configuration error, else its last
+    ERROR/FATAL log line, else the last line of a Python traceback, else its last line."""
+    try:
+        with open(log_file, 'rb') as f:
+            f.seek(max(0, f.seek(0, os.SEEK_END) - ERROR_TAIL_BYTES))
+            lines = [ln.strip() for ln in f.read().decode(errors='replace').splitlines()]
+    except OSError:
+        return ''
+    lines = [ln for ln in lines if ln]
+    for marker in ('configuration error: ', '[FATAL] ', '[ERROR] '):
+        found = [ln for ln in lines if marker in ln]
+        if found:
+            line = found[-1]
+            return line.split(']: ', 1)[-1] if marker.startswith('[') else \
+                line.split(marker, 1)[1]
+    if any(ln.startswith('Traceback') for ln in lines):
+        return next((ln for ln in reversed(lines) if not ln.startswith(('File ', '^', '~'))),
+                    '')
+    return lines[-1] if lines else ''
+
+
+def _why(run_dir: Path, name: str, what: str) -> str:
+    line = error_line(run_dir / 'logs' / f'{name}.log')
+    return f'{what}: {line}' if line else what
+
+
+def _drop_empty_bag(bag: Path | None) -> bool:
+    """Remove `bag` if it holds no recorded segment (a run that failed before recording)."""
+    if bag is None or not bag.is_dir():
+        return False
+    if any(p.suffix in ('.mcap', '.db3') for p in bag.iterdir() if p.is_file()):
+        return False
+    shutil.rmtree(bag, ignore_errors=True)
+    return True
+
+
 def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | None = None,
         log=print, monitor: Callable[[dict[str, subprocess.Popen]], None] | None = None,
-        only_host: str | None = None) -> LaunchResult:
+        only_host: str | None = None, warn: Callable[[str], None] = _stderr) -> LaunchResult:
     """Run the graph `config` into `run_dir` and return how it ended.
 
-    `monitor(procs)` is called on every poll (tests inject faults with it). `only_host` starts
-    only the nodes of that host (one launcher per machine, see docs/distributed.md); without the
-    plant, such a launcher runs until its processes end or it is interrupted.
+    The whole configuration is checked first: a LaunchError (one line naming the key, the value
+    and what is allowed) is raised before anything is created or started. `log` gets progress
+    lines, `warn` the line that says why a run failed (stderr by default). `monitor(procs)` is
+    called on every poll (tests inject faults with it). `only_host` starts only the nodes of
+    that host (one launcher per machine, see docs/distributed.md); without the plant, such a
+    launcher runs until its processes end or it is interrupted.
     """
     config = copy.deepcopy(config)
     run_dir = Path(run_dir)
-    (run_dir / 'logs').mkdir(parents=True, exist_ok=True)
     runcfg = config.get('run') or {}
     record = config.get('record', {'storage': 'mcap'})
     bag = run_dir / 'bag' if record not in (False, None) else None
+    params = node_parameters(config, bag)  # the whole check: LaunchError before anything
     if bag is not None and bag.exists():
         raise LaunchError(f'{bag} exists already: choose a new run directory')
-    params = node_parameters(config, bag)
     params_file = run_dir / 'params.yaml'
-    _write_params(params_file, params)
-    (run_dir / 'graph.yaml').write_text(yaml.safe_dump(config, sort_keys=False))
-    wall_timeout_s = float(runcfg.get('wall_timeout_s', 600.0))
+    planned = _commands(config, params_file, bag)
+    if only_host is not None:
+        planned = {n: p for n, p in planned.items() if p.host == only_host}
+        if not planned:
+            raise LaunchError(f'--host {only_host}: no node runs on that host')
+    unbounded = params.get(_time_owner_name_of(config), {}).get('num_wingbeats') == 0
+    default_timeout = None if unbounded else DEFAULT_WALL_TIMEOUT_S
+    wall_timeout_s = runcfg.get('wall_timeout_s', default_timeout)
 
     with contextlib.ExitStack() as stack:
         domain = runcfg.get('domain_id', 'auto')
         try:
             domain = _reserve_domain(stack, None if domain in ('auto', None) else int(domain))
         except RuntimeError:  # domain_coordinator: every attempt to bind the port failed
-            raise LaunchError(f'run.domain_id: {domain} is in use by another run on this '
-                              'machine') from None
+            raise LaunchError(f'run.domain_id = {domain}: that domain is in use by another run '
+                              "on this machine; allowed: a free one, or 'auto'") from None
+        (run_dir / 'logs').mkdir(parents=True, exist_ok=True)
+        _write_params(params_file, params)
+        (run_dir / 'graph.yaml').write_text(yaml.safe_dump(config, sort_keys=False))
         zombies = fastdds_shm.clean_zombies()  # dead processes' ports can hang new participants
         if zombies:
             log(f'[launch] removed {zombies} shared-memory file set(s) of dead processes')
@@ -418,11 +429,6 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
         failed: list[str] = []
         reason = ''
         try:
-            planned = _commands(config, params_file, bag)
-            if only_host is not None:
-                planned = {n: p for n, p in planned.items() if p.host == only_host}
-                if not planned:
-                    raise LaunchError(f'--host {only_host}: no node runs on that host')
             for name, proc in planned.items():
                 f = open(run_dir / 'logs' / f'{name}.log', 'w')  # noqa: SIM115 - closed below
                 logs.append(f)
@@ -461,16 +467,17 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
                 if code is not None:
                     if code != 0:
                         failed.append(owner)
-                        reason = f'{owner} exited with status {code}'
+                        reason = _why(run_dir, owner, f'{owner} exited with status {code}')
                     break
                 dead = [n for n, p in procs.items() if n != owner and p.poll() is not None]
                 if dead:
                     failed.extend(dead)
-                    reason = ', '.join(f'{n} died (status {procs[n].returncode})' for n in dead)
+                    reason = '; '.join(_why(run_dir, n, f'{n} died (status {procs[n].returncode})')
+                                       for n in dead)
                     break
-                if time.monotonic() - t0 > wall_timeout_s:
+                if wall_timeout_s is not None and time.monotonic() - t0 > wall_timeout_s:
                     failed.append(owner)
-                    reason = f'wall timeout of {wall_timeout_s:g} s'
+                    reason = f'wall timeout of {wall_timeout_s:g} s (run.wall_timeout_s)'
                     break
         finally:
             _stop(procs)
@@ -478,12 +485,16 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
                 f.close()
             for s, h in old.items():
                 signal.signal(s, h)
+            fastdds_shm.clean_zombies()  # what a node killed on the way out left in /dev/shm
         codes = {n: p.returncode for n, p in procs.items()}
         # After a normal end every node stopped on SIGINT must exit 0 (bag closed, no traceback).
         if not failed:
             failed = [n for n, c in codes.items() if c not in (0, None)]
             if failed:
-                reason = ', '.join(f'{n} exited with status {codes[n]} on stop' for n in failed)
+                reason = '; '.join(_why(run_dir, n, f'{n} exited with status {codes[n]} on stop')
+                                   for n in failed)
+        if failed and _drop_empty_bag(bag):
+            bag = None  # nothing was recorded: no half-made bag is left
         result = LaunchResult(
             ok=not failed,
             run_dir=run_dir,
@@ -497,5 +508,9 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
     if result.ok:
         log(f'[launch] done in {result.wall_s:.1f} s; bag: {bag}')
     else:
-        log(f'[launch] FAILED: {reason}; see {run_dir / "logs"}')
+        warn(f'[launch] FAILED: {reason} (logs: {run_dir / "logs"})')
     return result
+
+
+def _time_owner_name_of(config: dict[str, Any]) -> str:
+    return time_owner_name(node_specs(config))

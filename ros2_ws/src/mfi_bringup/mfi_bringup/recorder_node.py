@@ -13,6 +13,11 @@ Parameters (read-only; docs/bags.md):
                        wingbeats at 150 Hz)
   flush_wall_period_s  wall-clock bound [s] on how long received messages stay unflushed;
                        0 = no bound (default 1.0 s)
+  size_budget_bytes    largest bag [bytes] (default 4 GiB), capped at the free disk space
+                       less FREE_SPACE_MARGIN_BYTES (512 MiB); past it, or once the disk keeps
+                       less than the margin free, the bag is closed (readable), one error line
+                       is logged and the recorder exits with EXIT_OVER_BUDGET (5). No room for
+                       a bag at start is a configuration error (exit 2, nothing created)
 
 Subscriptions are raw (serialized CDR in, written as is), with the reliability and durability of
 the stream's named profile (qos.py) but keep-all history, so the recorder never drops a message
@@ -47,30 +52,25 @@ from rosbags.interfaces import (
     QosTime,
 )
 
+from mfi_bringup.node_params import (
+    FREE_SPACE_MARGIN_BYTES,
+    RECORDER_PARAMS,
+)
 from mfi_common import bags, topics
 from mfi_common.ros import qos
-from mfi_common.ros.params import ParameterError, declare
+from mfi_common.ros.params import ParameterError, declare_all
 from mfi_common.ros.runner import main_for
 from mfi_common.timing import NS_PER_S
 from mfi_msgs.msg import Heartbeat
 
 NODE_NAME = 'recorder'
-#: Default recording: every topic of the graph but the start-up barrier (its latched heartbeats
-#: are start-up chatter, not run data).
-DEFAULT_TOPICS = [name for name in bags.TOPIC_TYPES if name != topics.READY]
-#: Topics a run may lack: recorded when present, not waited for.
-DEFAULT_OPTIONAL = [topics.SETPOINT]
-#: Default segment period [s of sim time]: 75 wingbeats at the nominal 150 Hz. A SIGKILL loses at
-#: most two periods, 150 wingbeats: about 0.2 s of wall time at the lockstep speed target
-#: (750 wingbeats/s), and bounded by DEFAULT_FLUSH_WALL_PERIOD_S in slower runs.
-DEFAULT_FLUSH_PERIOD_S = 0.5
-#: Default wall-clock bound on unflushed data [s] (covers slow or stalled runs).
-DEFAULT_FLUSH_WALL_PERIOD_S = 1.0
 #: How often readiness is re-checked [s, wall]: short next to the start-up barrier, little load.
 READY_CHECK_PERIOD_S = 0.05
-#: Upper bound of the flush periods [s]: one hour, far beyond any useful segment.
-MAX_PERIOD_S = 3600.0
-
+#: How often the bag's size and the free space are checked [s, wall]: a bag grows ~17 MB/s at
+#: most, so it ends at most ~10 MB past its budget.
+BUDGET_CHECK_PERIOD_S = 0.5
+#: Exit status when the bag reached its size budget (or the disk its margin).
+EXIT_OVER_BUDGET = 5
 #: Named profile each stream's publishers offer (qos.py); anything else is per-wingbeat data.
 _STREAM_QOS = {
     topics.CLOCK: qos.CLOCK_QOS,
@@ -146,38 +146,11 @@ class RecorderNode(Node):
             raise
 
     def _setup(self) -> None:
-        self.output = declare(self, 'output', '', 'Bag directory to create (must not exist).')
-        self.storage = declare(
-            self, 'storage', 'mcap', 'rosbag2 storage plugin.', choices=list(bags.STORAGES)
-        )
-        entries = declare(
-            self,
-            'topics',
-            list(DEFAULT_TOPICS),
-            "Topics to record: 'name' (topics.py) or 'name:pkg/msg/Type'.",
-        )
-        optional = declare(
-            self,
-            'optional_topics',
-            list(DEFAULT_OPTIONAL),
-            'Topics recorded if present but not awaited by the ready barrier.',
-        )
-        flush_period_s = declare(
-            self,
-            'flush_period_s',
-            DEFAULT_FLUSH_PERIOD_S,
-            'Sim time per bag segment [s]; 0 = no sim-time split.',
-            low=0.0,
-            high=MAX_PERIOD_S,
-        )
-        wall_period_s = declare(
-            self,
-            'flush_wall_period_s',
-            DEFAULT_FLUSH_WALL_PERIOD_S,
-            'Wall-clock bound on unflushed data [s]; 0 = none.',
-            low=0.0,
-            high=MAX_PERIOD_S,
-        )
+        p = declare_all(self, RECORDER_PARAMS)
+        self.output, self.storage = p['output'], p['storage']
+        entries, optional = p['topics'], p['optional_topics']
+        flush_period_s, wall_period_s = p['flush_period_s'], p['flush_wall_period_s']
+        self.size_budget_bytes = p['size_budget_bytes']
         if not self.output:
             raise ParameterError(
                 "parameter 'output' is required: a bag directory that does not exist yet"
@@ -198,6 +171,7 @@ class RecorderNode(Node):
             except (bags.BagError, ImportError, AttributeError, ValueError) as err:
                 raise ParameterError(f"parameter 'topics': {name}: {err}") from None
 
+        self.budget_bytes, self.budget_text = self._budget()
         split_ns = round(flush_period_s * NS_PER_S) if flush_period_s > 0 else None
         try:
             self.bag = bags.BagWriter(
@@ -232,11 +206,50 @@ class RecorderNode(Node):
         )
         if wall_period_s > 0:
             self._flush_timer = self.create_timer(wall_period_s, self._wall_flush, clock=steady)
+        self.done_code: int | None = None
+        self._budget_timer = self.create_timer(BUDGET_CHECK_PERIOD_S, self._check_budget,
+                                               clock=steady)
         self._check_ready()
         self.get_logger().info(
             f'recording {len(names)} topics to {self.output} ({self.storage}, segments of '
-            f'{flush_period_s:g} s sim time, wall bound {wall_period_s:g} s)'
+            f'{flush_period_s:g} s sim time, wall bound {wall_period_s:g} s, size budget '
+            f'{self.budget_text})'
         )
+
+    # -- size budget
+    def _budget(self) -> tuple[int, str]:
+        """The bag's size bound [bytes]: size_budget_bytes, but never more than the free space
+        less FREE_SPACE_MARGIN_BYTES; ParameterError when there is no room at all."""
+        room = bags.free_bytes(self.output) - FREE_SPACE_MARGIN_BYTES
+        if room <= 0:
+            raise ParameterError(
+                f"parameter 'output': {self.output} is on a disk with "
+                f'{_mib(room + FREE_SPACE_MARGIN_BYTES)} free, less than the '
+                f'{_mib(FREE_SPACE_MARGIN_BYTES)} the recorder keeps free: free some space')
+        if room < self.size_budget_bytes:
+            return room, (f'{_mib(room)}: the free space less {_mib(FREE_SPACE_MARGIN_BYTES)}, '
+                          f'below size_budget_bytes = {self.size_budget_bytes}')
+        return self.size_budget_bytes, f'size_budget_bytes = {self.size_budget_bytes}'
+
+    def _check_budget(self) -> None:
+        """Past the budget, or the disk nearly full: close the bag (readable) and stop."""
+        if self.bag is None:
+            return
+        size = self.bag.size_bytes
+        free = bags.free_bytes(self.output)
+        if size > self.budget_bytes:
+            why = f'{size} bytes exceed the size budget ({self.budget_text})'
+        elif free < FREE_SPACE_MARGIN_BYTES:
+            why = f'the disk has only {_mib(free)} free (the recorder keeps ' \
+                  f'{_mib(FREE_SPACE_MARGIN_BYTES)})'
+        else:
+            return
+        path = self.bag.path
+        self.close()
+        self.get_logger().error(
+            f'bag size budget: {why}; bag {path} closed (readable), recorder stopped '
+            '(record.size_budget_bytes in the scenario, size_budget_bytes by hand)')
+        self.done_code = EXIT_OVER_BUDGET
 
     # -- recording
     def _make_callback(self, name: str, offset: int | None, is_clock: bool):
@@ -320,6 +333,10 @@ class RecorderNode(Node):
             f'bag {bag.path} closed: {sum(counts.values())} messages in '
             f'{len(bag.segments)} segments ({taken} drained at stop); {lines}'
         )
+
+
+def _mib(size: int) -> str:
+    return f'{size / 2**20:.0f} MiB'
 
 
 def _import_type(msgtype: str) -> type:

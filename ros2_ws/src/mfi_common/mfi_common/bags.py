@@ -20,6 +20,8 @@ import math
 import os
 import shutil
 import struct
+import tempfile
+import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
@@ -95,6 +97,11 @@ class BagError(MfiCommonError):
     """A bag that cannot be written or read as asked; the message says which and why."""
 
 
+class BagRecoveryWarning(UserWarning):
+    """A bag was read only in part, or without its metadata.yaml (mfi_common.bag_repair); the
+    message names each damaged file and what was kept."""
+
+
 def type_for_topic(topic: str) -> str:
     """Message type of one of our topics, given with or without its leading '/'.
 
@@ -106,6 +113,14 @@ def type_for_topic(topic: str) -> str:
         if name.lstrip('/') == key:
             return msgtype
     raise BagError(f"topic '{topic}' has no known type; known: {sorted(TOPIC_TYPES)}")
+
+
+def free_bytes(path: str | Path) -> int:
+    """Free bytes on the file system that holds (or will hold) `path`."""
+    where = Path(path).absolute()
+    while not where.exists() and where != where.parent:
+        where = where.parent
+    return shutil.disk_usage(where).free
 
 
 # --------------------------------------------------------------------------------------- types
@@ -183,6 +198,7 @@ class _Segment:
     start_ns: int
     end_ns: int
     count: int
+    size: int = 0  # bytes on disk
 
 
 @dataclass
@@ -283,6 +299,17 @@ class BagWriter:
         seg.end_ns = max(seg.end_ns, timestamp_ns)
 
     @property
+    def size_bytes(self) -> int:
+        """Bytes the bag holds on disk now: closed segments, open ones so far, metadata."""
+        size = sum(seg.size for seg in self.segments)
+        suffix = STORAGE_SUFFIX[self.storage]
+        paths = [s.writer.path / f'{s.writer.path.name}{suffix}' for s in self._open.values()]
+        for path in [*paths, self.path / 'metadata.yaml']:
+            with contextlib.suppress(FileNotFoundError):
+                size += path.stat().st_size
+        return size
+
+    @property
     def pending_count(self) -> int:
         """Messages in open segments (lost if the process is killed now)."""
         return sum(seg.count for seg in self._open.values())
@@ -340,7 +367,8 @@ class BagWriter:
             suffix = STORAGE_SUFFIX[self.storage]
             final = self.path / f'{self.path.name}_{index}{suffix}'
             os.replace(writer.path / f'{writer.path.name}{suffix}', final)
-            self.segments.append(_Segment(final, seg.start_ns, seg.end_ns, seg.count))
+            self.segments.append(_Segment(final, seg.start_ns, seg.end_ns, seg.count,
+                                          final.stat().st_size))
             for name, n in seg.pending.items():
                 self.topics[name].count += n
         shutil.rmtree(writer.path, ignore_errors=True)
@@ -360,40 +388,10 @@ class BagWriter:
     def _metadata(self, lists: bool = True) -> dict[str, Any]:
         """The bag's metadata.yaml document (rosbag2 version 9) as it stands; without `lists`,
         the two per-segment lists are left empty (for :meth:`_metadata_text`, which keeps them)."""
-        segs = self.segments
-        count = sum(s.count for s in segs)
-        start = min((s.start_ns for s in segs), default=0)
-        end = max((s.end_ns for s in segs), default=0)
-        info = {
-            'version': BAG_VERSION,
-            'storage_identifier': self.storage,
-            'relative_file_paths': [s.path.name for s in segs] if lists else [],
-            'duration': {'nanoseconds': max(0, end - start)},
-            'starting_time': {'nanoseconds_since_epoch': start},
-            'message_count': count,
-            'topics_with_message_count': [
-                {
-                    'topic_metadata': {
-                        'name': t.name,
-                        'type': t.msgtype,
-                        'serialization_format': 'cdr',
-                        'offered_qos_profiles': qos_dicts(t.qos),
-                        'type_description_hash': self._type_hash(t.msgtype),
-                    },
-                    'message_count': t.count,
-                }
-                for t in self.topics.values()
-            ],
-            'compression_format': '',
-            'compression_mode': '',
-            'files': [_file_entry(s) for s in segs] if lists else [],
-            'custom_data': {
-                'writer': 'mfi_common.bags.BagWriter',
-                'closed': 'true' if self._closed else 'false',
-            },
-            'ros_distro': 'rosbags',
-        }
-        return {'rosbag2_bagfile_information': info}
+        return metadata_document(
+            self.storage, list(self.topics.values()), self.segments, self._type_hash,
+            {'writer': 'mfi_common.bags.BagWriter', 'closed': 'true' if self._closed else 'false'},
+            lists=lists)
 
     def _metadata_text(self) -> str:
         """metadata.yaml, with each segment's two list entries emitted once and kept.
@@ -422,13 +420,54 @@ class BagWriter:
                 .replace(f'  files: {_FILES_SLOT}\n', f'  files:\n{files}'))
 
     def _write_metadata(self) -> None:
-        text = self._metadata_text()
-        tmp = self.path / 'metadata.yaml.tmp'
-        with open(tmp, 'w', encoding='utf8') as out:
-            out.write(text)
-            out.flush()
-            os.fsync(out.fileno())
-        os.replace(tmp, self.path / 'metadata.yaml')
+        write_metadata(self.path, self._metadata_text())
+
+
+def metadata_document(storage: str, topic_list: Sequence[_Topic], segs: Sequence[_Segment],
+                      type_hash: Any, custom: dict[str, str],
+                      lists: bool = True) -> dict[str, Any]:
+    """A metadata.yaml document (rosbag2 version 9) of `topic_list` in segments `segs`;
+    `type_hash(msgtype)` gives each type's RIHS01 hash."""
+    count = sum(s.count for s in segs)
+    start = min((s.start_ns for s in segs), default=0)
+    end = max((s.end_ns for s in segs), default=0)
+    info = {
+        'version': BAG_VERSION,
+        'storage_identifier': storage,
+        'relative_file_paths': [s.path.name for s in segs] if lists else [],
+        'duration': {'nanoseconds': max(0, end - start)},
+        'starting_time': {'nanoseconds_since_epoch': start},
+        'message_count': count,
+        'topics_with_message_count': [
+            {
+                'topic_metadata': {
+                    'name': t.name,
+                    'type': t.msgtype,
+                    'serialization_format': 'cdr',
+                    'offered_qos_profiles': qos_dicts(t.qos),
+                    'type_description_hash': type_hash(t.msgtype),
+                },
+                'message_count': t.count,
+            }
+            for t in topic_list
+        ],
+        'compression_format': '',
+        'compression_mode': '',
+        'files': [_file_entry(s) for s in segs] if lists else [],
+        'custom_data': dict(custom),
+        'ros_distro': 'rosbags',
+    }
+    return {'rosbag2_bagfile_information': info}
+
+
+def write_metadata(path: Path, text: str) -> None:
+    """Write metadata.yaml text into bag folder `path` atomically (a reader never sees half)."""
+    tmp = path / 'metadata.yaml.tmp'
+    with open(tmp, 'w', encoding='utf8') as out:
+        out.write(text)
+        out.flush()
+        os.fsync(out.fileno())
+    os.replace(tmp, path / 'metadata.yaml')
 
 
 #: Placeholders of the two growing lists in the emitted metadata (plain YAML scalars).
@@ -491,24 +530,68 @@ def _metadata(path: Path) -> dict[str, Any]:
     return YAML(typ='safe').load(meta.read_text())['rosbag2_bagfile_information']
 
 
+class _RepairedReader(Reader):
+    """A Reader of a repaired copy (mfi_common.bag_repair) that removes the copy on close."""
+
+    def __init__(self, path: Path, scratch: Path, source: Path) -> None:
+        super().__init__(path)
+        self.scratch, self.source = scratch, source
+
+    def close(self) -> None:
+        try:
+            super().close()
+        finally:
+            shutil.rmtree(self.scratch, ignore_errors=True)
+
+
 def open_reader(path: str | Path) -> Reader:
-    """An opened rosbags Reader (close it), with a BagError naming the bag on failure."""
+    """An opened rosbags Reader of bag `path` (close it).
+
+    A bag that does not open as it is (no metadata.yaml, an .mcap segment cut mid-file, a
+    listed segment missing) is read as far as it goes from a repaired copy in a temporary folder
+    (mfi_common.bag_repair), with a BagRecoveryWarning naming each damaged file and what was
+    kept. BagError, naming the bag, if nothing of it can be read.
+    """
     path = Path(path)
-    _metadata(path)
-    reader = Reader(path)
+    if not path.is_dir():
+        raise BagError(f'{path}: no such bag directory (a rosbag2 bag is a folder of '
+                       'metadata.yaml and segment files)')
     try:
+        _metadata(path)
+        reader = Reader(path)
         reader.open()
-    except Exception as err:
-        raise BagError(f'cannot open bag {path}: {err}') from err
+        return reader
+    except Exception as err:  # any failure to open: try the repair, else report both
+        first = err
+    from . import bag_repair
+
+    scratch = Path(tempfile.mkdtemp(prefix='mfi_bag_'))
+    try:
+        notes = bag_repair.repair(path, scratch / path.name, link=True)
+        reader = _RepairedReader(scratch / path.name, scratch, path)
+        reader.open()
+    except BagError as err:
+        shutil.rmtree(scratch, ignore_errors=True)
+        if not (path / 'metadata.yaml').is_file():
+            raise BagError(f'cannot open bag {err}') from None
+        raise BagError(f'cannot open bag {path}: {first}; nothing could be salvaged: {err}'
+                       ) from None
+    except BaseException:
+        shutil.rmtree(scratch, ignore_errors=True)
+        raise
+    warnings.warn(BagRecoveryWarning(
+        f'bag {path} read in part: {"; ".join(notes) or first}. To keep a repaired copy: '
+        f'scripts/bag.py reindex {path} <new folder>'), stacklevel=2)
     return reader
 
 
 def bag_summary(path: str | Path) -> BagSummary:
-    """Summary of a bag: storage, files, times, counts per topic, types and offered QoS."""
+    """Summary of a bag: storage, files, times, counts per topic, types and offered QoS (of the
+    readable part of a damaged bag, see `open_reader`)."""
     path = Path(path)
-    meta = _metadata(path)
     reader = open_reader(path)
     try:
+        meta = _metadata(Path(reader.path))
         topic_list = [
             TopicSummary(
                 c.topic,
@@ -523,10 +606,11 @@ def bag_summary(path: str | Path) -> BagSummary:
         start = reader.start_time if count else 0
         # rosbags reports end as last timestamp + 1 ns (an exclusive bound); show the last stamp.
         end = reader.end_time - 1 if count else 0
+        files = list(meta.get('relative_file_paths', []))
+        size = sum((reader.path / f).stat().st_size for f in files
+                   if (reader.path / f).exists())
     finally:
         reader.close()
-    files = list(meta.get('relative_file_paths', []))
-    size = sum((path / f).stat().st_size for f in files if (path / f).exists())
     return BagSummary(path, meta['storage_identifier'], files, size, start, end, count, topic_list)
 
 

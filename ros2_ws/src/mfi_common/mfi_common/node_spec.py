@@ -2,12 +2,14 @@
 
 Each package that ships nodes lists them in its ROS-free module ``<package>.graph_nodes`` as
 ``NODES``; the launcher (mfi_bringup) reads those lists and so names no other package's classes,
-seeds or subscriptions itself. ROS-free: strings and flags only.
+seeds, subscriptions or parameters itself. ROS-free: strings, flags and parameter tables.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from mfi_common.param_spec import ROS_BUILTIN_PARAMS, ParamSpec
 
 
 @dataclass(frozen=True)
@@ -30,6 +32,13 @@ class NodeSpec:
     setpoint: bool = False
     #: Subscribes to the topics of its `topics` parameter (default: every topic), as a recorder.
     records: bool = False
+    #: Every parameter the node declares (its package's ``node_params`` table), which the
+    #: launcher checks a scenario against before it starts anything; rclpy's own are added.
+    params: tuple[ParamSpec, ...] = ()
+
+    def parameters(self) -> dict[str, ParamSpec]:
+        """Every parameter the node has once built, by name (rclpy's own included)."""
+        return {p.name: p for p in (*ROS_BUILTIN_PARAMS, *self.params)}
 
     @property
     def key(self) -> tuple[str, str]:

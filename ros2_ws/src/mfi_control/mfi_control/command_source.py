@@ -10,24 +10,29 @@ import numpy as np
 from rclpy.node import Node
 
 from mfi_common import topics
+from mfi_common.param_spec import ParamSpec
 from mfi_common.ros import conversions as conv
 from mfi_common.ros import qos
 from mfi_common.ros.barrier import ReadyReporter
-from mfi_common.ros.params import declare
-from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
+from mfi_common.ros.params import declare_all
 from mfi_msgs.msg import KinematicCommand
 
+from .node_params import COMMAND_SOURCE_PARAMS
 from .sensor_sync import Readings, SensorSync
 
 
 class CommandSource(Node):
     """Subclasses implement `command(index, y, readings) -> (gamma, alpha_l, alpha_r)`: the
-    command for wingbeat `index` from the measurement y and the readings of wingbeat index-1."""
+    command for wingbeat `index` from the measurement y and the readings of wingbeat index-1,
+    and set `params`, their parameter table (mfi_control.node_params), declared here as
+    `self.p`."""
+
+    params: tuple[ParamSpec, ...] = COMMAND_SOURCE_PARAMS
 
     def __init__(self, name: str, **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
-        self.frequency_hz = declare(self, 'frequency_hz', WINGBEAT_FREQUENCY_HZ,
-                                    'Wingbeat frequency commanded [Hz].', low=1.0, high=1000.0)
+        self.p = declare_all(self, self.params)
+        self.frequency_hz = self.p['frequency_hz']
         self.pub = self.create_publisher(KinematicCommand, topics.COMMAND, qos.WINGBEAT_QOS)
         self.sync = SensorSync(self, self._on_measurement)
         self.ready = ReadyReporter(self, [self.pub], self.sync.subscriptions)

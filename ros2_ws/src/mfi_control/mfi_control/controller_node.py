@@ -17,18 +17,15 @@ from ament_index_python.packages import PackageNotFoundError, get_package_share_
 
 from mfi_common import topics
 from mfi_common.ros import qos
-from mfi_common.ros.params import ParameterError, declare
 from mfi_common.ros.runner import main_for
 from mfi_control.command_source import CommandSource
 from mfi_control.errors import MfiControlError
-from mfi_control.lqr import LARGE_ANGLE_MODES, ControllerConfig, LqrController
+from mfi_control.lqr import ControllerConfig, LqrController
 from mfi_control.model_file import load_model
+from mfi_control.node_params import CONTROLLER_PARAMS
 from mfi_control.sensor_sync import Readings
 from mfi_msgs.msg import AttitudeSetpoint
 
-#: Paper Sec. VII: Q = diag(10, 20, 20, 1, 1, 1), R = diag(1, 2, 5).
-PAPER_Q_DIAG = [10.0, 20.0, 20.0, 1.0, 1.0, 1.0]
-PAPER_R_DIAG = [1.0, 2.0, 5.0]
 DEFAULT_MODEL = 'identified_model.yaml'
 
 
@@ -42,21 +39,14 @@ def default_model_path() -> str:
 
 
 class ControllerNode(CommandSource):
+    params = CONTROLLER_PARAMS
+
     def __init__(self, **kwargs) -> None:
         super().__init__('controller', **kwargs)
-        path = declare(self, 'model_file', '', 'Identified model YAML ("" = the shipped one).')
-        q = declare(self, 'q_diag', PAPER_Q_DIAG, 'LQR state weights (diagonal of Q).',
-                    low=0.0, high=1e9)
-        r = declare(self, 'r_diag', PAPER_R_DIAG, 'LQR input weights (diagonal of R), > 0.',
-                    low=1e-12, high=1e9)
-        if len(q) != 6 or len(r) != 3:
-            raise ParameterError("parameters 'q_diag' and 'r_diag' need 6 and 3 entries")
-        config = ControllerConfig(
-            large_angle=declare(self, 'large_angle', 'none', 'Large-angle option.',
-                                choices=LARGE_ANGLE_MODES),
-        )
-        setpoint = [declare(self, f'setpoint.{n}', 0.0, f'Initial {n} setpoint [rad].',
-                            low=-np.pi, high=np.pi) for n in ('roll', 'pitch', 'yaw')]
+        p = self.p
+        path, q, r = p['model_file'], p['q_diag'], p['r_diag']
+        config = ControllerConfig(large_angle=p['large_angle'])
+        setpoint = [p[f'setpoint.{axis}'] for axis in ('roll', 'pitch', 'yaw')]
         model = load_model(path or default_model_path())
         self.controller, design = LqrController.from_model(model, np.diag(q), np.diag(r),
                                                            config)

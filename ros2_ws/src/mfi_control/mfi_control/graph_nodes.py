@@ -2,10 +2,15 @@
 
 from mfi_common import topics
 from mfi_common.node_spec import NodeSpec
+from mfi_common.param_spec import EXPECTED_SUBSCRIBERS
+
+from .node_params import CONTROLLER_PARAMS, EXCITATION_PARAMS
 
 NODES = (
     NodeSpec('mfi_control', 'excitation_node', 'mfi_control.excitation_node:ExcitationNode',
-             subscribes=topics.SENSOR_TOPICS, seeded=True),
+             subscribes=topics.SENSOR_TOPICS, seeded=True,
+             params=(*EXCITATION_PARAMS, EXPECTED_SUBSCRIBERS)),
     NodeSpec('mfi_control', 'controller_node', 'mfi_control.controller_node:ControllerNode',
-             subscribes=(*topics.SENSOR_TOPICS, topics.SETPOINT), setpoint=True),
+             subscribes=(*topics.SENSOR_TOPICS, topics.SETPOINT), setpoint=True,
+             params=(*CONTROLLER_PARAMS, EXPECTED_SUBSCRIBERS)),
 )

@@ -7,27 +7,28 @@ from dataclasses import replace
 
 from mfi_common import topics
 from mfi_common.ros import conversions as conv
-from mfi_common.ros.params import declare
 from mfi_common.ros.runner import main_for
 from mfi_msgs.msg import CompassReading
 from mfi_sensors.compass import Compass, CompassConfig
+from mfi_sensors.node_params import COMPASS_PARAMS
 from mfi_sensors.sensor_node import SensorNode
 
 
 class CompassNode(SensorNode):
     sensor_name = 'compass'
+    params = COMPASS_PARAMS
 
     def __init__(self, **kwargs) -> None:
         super().__init__(CompassReading, topics.COMPASS, **kwargs)
 
     def build(self) -> None:
-        d = CompassConfig()
+        p = self.p
         config = replace(
-            d,
-            field_T=declare(self, 'field_T', d.field_T, 'Earth field magnitude [T].'),
-            current_A=declare(self, 'current_A', d.current_A, 'Cantilever current [A].'),
-            length_m=declare(self, 'length_m', d.length_m, 'Cantilever side length [m].'),
-            noise=self.declare_noise(d.noise, 'rad of heading'),
+            CompassConfig(),
+            field_T=p['field_T'],
+            current_A=p['current_A'],
+            length_m=p['length_m'],
+            noise=self.noise(),
         )
         self.core = Compass(config)
         self.get_logger().info(f'compass: k_c = {self.core.k_c:.4g} N')

@@ -2,12 +2,18 @@
 
 from mfi_common import topics
 from mfi_common.node_spec import NodeSpec
+from mfi_common.param_spec import EXPECTED_SUBSCRIBERS
+
+from .node_params import COMPASS_PARAMS, HALTERES_PARAMS, OCELLI_PARAMS
 
 NODES = (
     NodeSpec('mfi_sensors', 'ocelli_node', 'mfi_sensors.ocelli_node:OcelliNode',
-             subscribes=(topics.PLANT_WINGBEAT,), seeded=True),
+             subscribes=(topics.PLANT_WINGBEAT,), seeded=True,
+             params=(*OCELLI_PARAMS, EXPECTED_SUBSCRIBERS)),
     NodeSpec('mfi_sensors', 'compass_node', 'mfi_sensors.compass_node:CompassNode',
-             subscribes=(topics.PLANT_WINGBEAT,), seeded=True),
+             subscribes=(topics.PLANT_WINGBEAT,), seeded=True,
+             params=(*COMPASS_PARAMS, EXPECTED_SUBSCRIBERS)),
     NodeSpec('mfi_sensors', 'halteres_node', 'mfi_sensors.halteres_node:HalteresNode',
-             subscribes=(topics.PLANT_WINGBEAT,), seeded=True),
+             subscribes=(topics.PLANT_WINGBEAT,), seeded=True,
+             params=(*HALTERES_PARAMS, EXPECTED_SUBSCRIBERS)),
 )

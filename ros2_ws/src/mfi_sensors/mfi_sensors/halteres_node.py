@@ -7,35 +7,27 @@ from dataclasses import replace
 
 from mfi_common import topics
 from mfi_common.ros import conversions as conv
-from mfi_common.ros.params import declare
 from mfi_common.ros.runner import main_for
 from mfi_msgs.msg import HalteresReading
 from mfi_sensors.halteres import Halteres, HalteresConfig
+from mfi_sensors.node_params import HALTERES_PARAMS
 from mfi_sensors.sensor_node import SensorNode
 
 
 class HalteresNode(SensorNode):
     sensor_name = 'halteres'
+    params = HALTERES_PARAMS
 
     def __init__(self, **kwargs) -> None:
         super().__init__(HalteresReading, topics.HALTERES, **kwargs)
 
     def build(self) -> None:
-        d = HalteresConfig()
+        p = self.p
         config = replace(
-            d,
-            model=declare(
-                self, 'model', d.model, 'Haltere model.', choices=('smoothed', 'coriolis')
-            ),
-            gain=tuple(
-                declare(
-                    self,
-                    'gain',
-                    [float(g) for g in d.gain],
-                    'Eq. 7 gains k_o1..k_o3 [raw units per rad/s].',
-                )
-            ),
-            noise=self.declare_noise(d.noise, 'rad/s'),
+            HalteresConfig(),
+            model=p['model'],
+            gain=tuple(p['gain']),
+            noise=self.noise(),
         )
         self.core = Halteres(config)
 

@@ -6,43 +6,28 @@ from dataclasses import replace
 
 from mfi_common import topics
 from mfi_common.ros import conversions as conv
-from mfi_common.ros.params import declare
 from mfi_common.ros.runner import main_for
 from mfi_msgs.msg import OcelliReading
+from mfi_sensors.node_params import OCELLI_PARAMS
 from mfi_sensors.ocelli import Ocelli, OcelliConfig
 from mfi_sensors.sensor_node import SensorNode
 
 
 class OcelliNode(SensorNode):
     sensor_name = 'ocelli'
+    params = OCELLI_PARAMS
 
     def __init__(self, **kwargs) -> None:
         super().__init__(OcelliReading, topics.OCELLI, **kwargs)
 
     def build(self) -> None:
-        d = OcelliConfig()
+        p = self.p
         config = replace(
-            d,
-            elevation_rad=declare(
-                self,
-                'elevation_rad',
-                d.elevation_rad,
-                'Receptor elevation above the body x-y plane [rad].',
-            ),
-            acceptance_half_angle_rad=declare(
-                self,
-                'acceptance_half_angle_rad',
-                d.acceptance_half_angle_rad,
-                'Acceptance cone half-angle [rad].',
-            ),
-            sky_model=declare(
-                self,
-                'sky_model',
-                d.sky_model,
-                'Sky radiance model.',
-                choices=('horizon', 'cosine'),
-            ),
-            noise=self.declare_noise(d.noise, 'fraction of full scale'),
+            OcelliConfig(),
+            elevation_rad=p['elevation_rad'],
+            acceptance_half_angle_rad=p['acceptance_half_angle_rad'],
+            sky_model=p['sky_model'],
+            noise=self.noise(),
         )
         self.core = Ocelli(config)
         c = self.core.constants

@@ -12,14 +12,14 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 from rclpy.node import Node
 
 from mfi_common import topics
+from mfi_common.param_spec import ParamSpec
 from mfi_common.ros import conversions as conv
 from mfi_common.ros import qos
 from mfi_common.ros.barrier import ReadyReporter
-from mfi_common.ros.params import declare
+from mfi_common.ros.params import declare_all
 from mfi_msgs.msg import PlantWingbeat
 from mfi_sensors.errors import SensorInputError
 from mfi_sensors.noise import NoiseModel
@@ -27,20 +27,16 @@ from mfi_sensors.suite import sensor_generator
 
 
 class SensorNode(Node):
-    """Base: subclasses set `sensor_name`, build their core in `build`, implement `measure`."""
+    """Base: subclasses set `sensor_name` and `params` (their table, mfi_sensors.node_params),
+    build their core in `build` from the declared values `self.p`, implement `measure`."""
 
     sensor_name = ''
+    params: tuple[ParamSpec, ...] = ()
 
     def __init__(self, out_type: type, out_topic: str, **kwargs: Any) -> None:
         super().__init__(self.sensor_name, **kwargs)
-        self.seed = declare(
-            self,
-            'seed',
-            0,
-            'Seed of the noise generator (repeatable runs).',
-            low=0,
-            high=2**31 - 1,
-        )
+        self.p = declare_all(self, self.params)
+        self.seed = self.p['seed']
         self.build()
         self.rng = sensor_generator(self.seed, self.sensor_name)
         self.rejected = 0
@@ -55,27 +51,10 @@ class SensorNode(Node):
         )
         self.ready = ReadyReporter(self, [self.pub], [self.sub])
 
-    def declare_noise(self, default: NoiseModel, unit: str) -> NoiseModel:
-        """Declare noise.std, noise.bias, noise.scale_error (scalars) with the core's defaults."""
-
-        def scalar(v) -> float:
-            return float(np.mean(v))
-
-        return NoiseModel(
-            std=declare(
-                self,
-                'noise.std',
-                scalar(default.std),
-                f'White noise standard deviation per wingbeat [{unit}], >= 0.',
-            ),
-            bias=declare(self, 'noise.bias', scalar(default.bias), f'Constant bias [{unit}].'),
-            scale_error=declare(
-                self,
-                'noise.scale_error',
-                scalar(default.scale_error),
-                'Fractional scale-factor error [-], in (-1, 1].',
-            ),
-        )
+    def noise(self) -> NoiseModel:
+        """The declared noise.std, noise.bias, noise.scale_error as the core's NoiseModel."""
+        return NoiseModel(std=self.p['noise.std'], bias=self.p['noise.bias'],
+                          scale_error=self.p['noise.scale_error'])
 
     def build(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError

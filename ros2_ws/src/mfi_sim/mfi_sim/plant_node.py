@@ -35,10 +35,9 @@ from mfi_common.ros.barrier import (
     steady_clock,
     subscribers_needed,
 )
-from mfi_common.ros.params import ParameterError, declare
+from mfi_common.ros.params import declare_all
 from mfi_common.ros.runner import main_for
 from mfi_common.rotation import euler_from_matrix, matrix_from_euler
-from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_msgs.msg import (
     CompassReading,
     HalteresReading,
@@ -54,6 +53,7 @@ from mfi_sim.kinematics import (
     g_basis,
     wing_coefficients,
 )
+from mfi_sim.node_params import PLANT_PARAMS
 from mfi_sim.params import KinematicCommand as CoreCommand
 from mfi_sim.params import NumericsParams, PlantConfig
 from mfi_sim.plant import Plant
@@ -63,16 +63,12 @@ from mfi_sim.trim import hover_rate_offset
 EXIT_LIVENESS = 3
 #: How often the liveness and barrier checks run [s, steady clock].
 WATCH_PERIOD_S = 0.05
-#: Default bound on the start-up barrier [s, wall]: long enough to start the other nodes by hand
-#: in other shells (`ros2 run ...`); the launcher's graphs are ready within seconds.
-STARTUP_TIMEOUT_S = 300.0
 #: Share of the liveness timeout after which the plant starts watching the sensor topics.
 WATCH_START_FRACTION = 0.25
 #: Re-publish the pre-flight hold this often until command 0 arrives (hello round trip) [s, wall].
 HOLD_RETRY_S = 0.5
 #: Bound on waiting for the last messages to be acknowledged before exiting [s].
 FINAL_ACK_TIMEOUT_S = 5.0
-MODES = ('lockstep', 'paced')
 SENSOR_TYPES = {
     topics.OCELLI: OcelliReading,
     topics.COMPASS: CompassReading,
@@ -83,93 +79,20 @@ SENSOR_TYPES = {
 class PlantNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('plant', **kwargs)
-        self.mode = declare(self, 'mode', 'lockstep', 'Time mode.', choices=MODES)
-        self.rtf = declare(
-            self,
-            'real_time_factor',
-            1.0,
-            'Paced mode: sim seconds per wall second.',
-            low=1e-3,
-            high=1e3,
-        )
-        self.num_wingbeats = declare(
-            self,
-            'num_wingbeats',
-            0,
-            'Wingbeats to fly, then exit 0 (0: until stopped).',
-            low=0,
-            high=10_000_000,
-        )
-        steps = declare(
-            self,
-            'steps_per_wingbeat',
-            NumericsParams().steps_per_wingbeat,
-            'Fine integration steps per wingbeat.',
-            low=100,
-            high=100_000,
-        )
-        self.hold_frequency_hz = declare(
-            self,
-            'frequency_hz',
-            WINGBEAT_FREQUENCY_HZ,
-            'Wingbeat frequency of the pre-flight hold [Hz].',
-            low=1.0,
-            high=1000.0,
-        )
-        self.initial_euler = [
-            declare(
-                self, 'initial.roll', 0.0, 'Initial roll [rad], Z-Y-X.', low=-np.pi, high=np.pi
-            ),
-            declare(
-                self,
-                'initial.pitch',
-                0.0,
-                'Initial pitch [rad], Z-Y-X.',
-                low=-np.pi / 2,
-                high=np.pi / 2,
-            ),
-            declare(self, 'initial.yaw', 0.0, 'Initial yaw [rad], Z-Y-X.', low=-np.pi, high=np.pi),
-        ]
-        self.initial_omega = declare(
-            self,
-            'initial.angular_velocity',
-            [0.0, 0.0, 0.0],
-            'Initial wingbeat-mean body rates [rad/s, body frame]. With initial.thorax steady the '
-            'plant starts on the hover orbit (mfi_sim.trim.hover_rate_offset added), so this is '
-            'the mean rate of the first wingbeat; with rest it is the rate at t = 0.',
-            low=-100.0,
-            high=100.0,
-        )
-        self.initial_thorax = declare(
-            self, 'initial.thorax', 'steady',
-            "Wings at the start: 'steady' (already flapping the symmetric Eq. 11 motion, as in "
-            "flight) or 'rest' (the thorax start-up transient kicks the body).",
-            choices=('steady', 'rest'))
-        if len(self.initial_omega) != 3:
-            raise ParameterError("parameter 'initial.angular_velocity' must have 3 entries")
-        self.wait_for = declare(
-            self, 'wait_for', [''], 'Nodes that must report ready before wingbeat -1.'
-        )
-        self.liveness_timeout_s = declare(
-            self,
-            'liveness_timeout_s',
-            5.0,
-            'Lockstep: end the run if no command for this long [s, wall].',
-            low=0.05,
-            high=3600.0,
-        )
-        self.startup_timeout_s = declare(
-            self,
-            'startup_timeout_s',
-            STARTUP_TIMEOUT_S,
-            'End the run if the graph is not ready by then [s, wall].',
-            low=0.1,
-            high=3600.0,
-        )
-        self.publish_truth = declare(
-            self, 'publish_truth', True, 'Publish TruthState, pose and twist.'
-        )
-        self.publish_thorax = declare(self, 'publish_thorax', True, 'Publish ThoraxWingbeat.')
+        p = declare_all(self, PLANT_PARAMS)
+        self.mode = p['mode']
+        self.rtf = p['real_time_factor']
+        self.num_wingbeats = p['num_wingbeats']
+        steps = p['steps_per_wingbeat']
+        self.hold_frequency_hz = p['frequency_hz']
+        self.initial_euler = [p[f'initial.{axis}'] for axis in ('roll', 'pitch', 'yaw')]
+        self.initial_omega = p['initial.angular_velocity']
+        self.initial_thorax = p['initial.thorax']
+        self.wait_for = p['wait_for']
+        self.liveness_timeout_s = p['liveness_timeout_s']
+        self.startup_timeout_s = p['startup_timeout_s']
+        self.publish_truth = p['publish_truth']
+        self.publish_thorax = p['publish_thorax']
 
         self.plant = Plant(PlantConfig(numerics=NumericsParams(steps_per_wingbeat=steps)))
         # Load (or compile) the numba kernel now, not in the first wingbeat: one throwaway step.

@@ -20,6 +20,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from mfi_common import topics
+from mfi_common.param_spec import EXPECTED_SUBSCRIBERS
 from mfi_msgs.msg import Heartbeat
 
 from . import qos
@@ -40,10 +41,9 @@ def declare_expected_subscribers(node: Node) -> dict[str, int]:
     the whole graph. A publisher is matched only when it has that many subscriptions: the graph's
     own view can lag behind (most of all across hosts), and a message sent before a subscriber
     has matched is lost to it. Empty (nodes started by hand): the graph's view is used."""
-    from .params import ParameterError, declare
+    from .params import ParameterError, declare_spec
 
-    entries = declare(node, 'expected_subscribers', [''],
-                      "Subscriptions each published topic must have matched: 'topic=count'.")
+    entries = declare_spec(node, EXPECTED_SUBSCRIBERS)
     out: dict[str, int] = {}
     for entry in entries:
         if not entry:

@@ -34,6 +34,8 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from mfi_common.ros.params import reject_undeclared, ros_args_error
+
 #: spin_once timeout [s]: bounds the reaction time to a stop request without busy-waiting.
 SPIN_TIMEOUT_S = 0.1
 #: Exit status for a configuration error (like a command-line usage error).
@@ -127,6 +129,11 @@ def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None
     EXIT_CONFIG_ERROR before anything runs. Nodes with a `close()` have it called before
     destroy_node (the recorder drains its queues and closes its bag there), on a valid context.
     """
+    # A malformed -p/-r, or a parameter a node does not declare: a configuration error too.
+    malformed = ros_args_error(sys.argv if args is None else args)
+    if malformed:
+        print(f'[{label}] configuration error: {malformed}', file=sys.stderr)
+        return EXIT_CONFIG_ERROR
     stop = StopRequest()
     stop.install()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -135,6 +142,7 @@ def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None
     try:
         for factory in factories:
             nodes.append(factory())
+            reject_undeclared(nodes[-1])
         code = spin_nodes(nodes, stop=stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         code = next((n.done_code for n in nodes if getattr(n, 'done_code', None)), 0) or 0

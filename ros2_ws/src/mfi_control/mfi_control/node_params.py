@@ -1,0 +1,60 @@
+"""The control nodes' parameter tables (ROS-free): what the excitation and controller nodes
+declare and the launcher checks a scenario against (mfi_common.param_spec). Defaults come from
+the cores' configurations."""
+
+from __future__ import annotations
+
+import math
+
+from mfi_common.param_spec import ParamSpec
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
+from mfi_control.excitation import DISTRIBUTIONS, ExcitationConfig
+from mfi_control.lqr import LARGE_ANGLE_MODES
+from mfi_control.model_file import N_INPUTS, N_STATES
+
+#: Largest seed (31 bits, as the sensors').
+MAX_SEED = 2**31 - 1
+#: Paper Sec. VII: Q = diag(10, 20, 20, 1, 1, 1), R = diag(1, 2, 5).
+PAPER_Q_DIAG = [10.0, 20.0, 20.0, 1.0, 1.0, 1.0]
+PAPER_R_DIAG = [1.0, 2.0, 5.0]
+#: Excitation kinds: a seeded random process or a fixed schedule.
+KINDS = ('random', 'schedule')
+#: Entries of one schedule row: (wingbeat, gamma, alpha_l, alpha_r).
+SCHEDULE_ROW = 4
+
+#: Both command sources (mfi_control.command_source).
+COMMAND_SOURCE_PARAMS = (
+    ParamSpec('frequency_hz', WINGBEAT_FREQUENCY_HZ, 'Wingbeat frequency commanded [Hz].',
+              low=1.0, high=1000.0),
+)
+
+_EXC = ExcitationConfig()
+#: Every parameter of both kinds is declared (a static table); each kind reads its own.
+EXCITATION_PARAMS = (
+    *COMMAND_SOURCE_PARAMS,
+    ParamSpec('kind', 'random', 'Random process or fixed schedule.', choices=KINDS),
+    ParamSpec('distribution', _EXC.distribution, 'Random: distribution of the held inputs.',
+              choices=DISTRIBUTIONS),
+    ParamSpec('amplitude', [float(a) for a in _EXC.amplitude],
+              'Random: amplitude per input (gamma, alpha_l, alpha_r) [-].', low=0.0, high=1.0,
+              length=N_INPUTS),
+    ParamSpec('hold_wingbeats', _EXC.hold_wingbeats,
+              'Random: wingbeats each random value is held.', low=1, high=100_000),
+    ParamSpec('offset', [float(a) for a in _EXC.offset], 'Random: offset per input [-].',
+              low=-1.0, high=1.0, length=N_INPUTS),
+    ParamSpec('seed', _EXC.seed, 'Random: seed of the random process.', low=0, high=MAX_SEED),
+    ParamSpec('schedule', [0.0] * SCHEDULE_ROW,
+              'Schedule: flat list of (wingbeat, gamma, alpha_l, alpha_r) rows.'),
+)
+
+CONTROLLER_PARAMS = (
+    *COMMAND_SOURCE_PARAMS,
+    ParamSpec('model_file', '', 'Identified model YAML ("" = the shipped one).'),
+    ParamSpec('q_diag', PAPER_Q_DIAG, 'LQR state weights (diagonal of Q).', low=0.0, high=1e9,
+              length=N_STATES),
+    ParamSpec('r_diag', PAPER_R_DIAG, 'LQR input weights (diagonal of R), > 0.', low=1e-12,
+              high=1e9, length=N_INPUTS),
+    ParamSpec('large_angle', 'none', 'Large-angle option.', choices=LARGE_ANGLE_MODES),
+    *(ParamSpec(f'setpoint.{axis}', 0.0, f'Initial {axis} setpoint [rad].', low=-math.pi,
+                high=math.pi) for axis in ('roll', 'pitch', 'yaw')),
+)

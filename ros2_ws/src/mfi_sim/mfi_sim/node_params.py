@@ -1,0 +1,51 @@
+"""The plant node's parameter table (ROS-free): what mfi_sim.plant_node declares and the launcher
+checks a scenario against (mfi_common.param_spec)."""
+
+from __future__ import annotations
+
+import math
+
+from mfi_common.param_spec import ParamSpec
+from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
+from mfi_sim.params import NumericsParams
+
+#: Time modes of the plant (plant_node's docstring).
+MODES = ('lockstep', 'paced')
+#: Default bound on the start-up barrier [s, wall]: long enough to start the other nodes by hand
+#: in other shells (`ros2 run ...`); the launcher's graphs are ready within seconds.
+STARTUP_TIMEOUT_S = 300.0
+#: Upper bound of `num_wingbeats`: 10 million wingbeats, 18 hours of flight at 150 Hz.
+MAX_WINGBEATS = 10_000_000
+
+PLANT_PARAMS = (
+    ParamSpec('mode', 'lockstep', 'Time mode.', choices=MODES),
+    ParamSpec('real_time_factor', 1.0, 'Paced mode: sim seconds per wall second.',
+              low=1e-3, high=1e3),
+    ParamSpec('num_wingbeats', 0, 'Wingbeats to fly, then exit 0 (0: until stopped).',
+              low=0, high=MAX_WINGBEATS),
+    ParamSpec('steps_per_wingbeat', NumericsParams().steps_per_wingbeat,
+              'Fine integration steps per wingbeat.', low=100, high=100_000),
+    ParamSpec('frequency_hz', WINGBEAT_FREQUENCY_HZ,
+              'Wingbeat frequency of the pre-flight hold [Hz].', low=1.0, high=1000.0),
+    ParamSpec('initial.roll', 0.0, 'Initial roll [rad], Z-Y-X.', low=-math.pi, high=math.pi),
+    ParamSpec('initial.pitch', 0.0, 'Initial pitch [rad], Z-Y-X.',
+              low=-math.pi / 2, high=math.pi / 2),
+    ParamSpec('initial.yaw', 0.0, 'Initial yaw [rad], Z-Y-X.', low=-math.pi, high=math.pi),
+    ParamSpec('initial.angular_velocity', [0.0, 0.0, 0.0],
+              'Initial wingbeat-mean body rates [rad/s, body frame]. With initial.thorax steady '
+              'the plant starts on the hover orbit (mfi_sim.trim.hover_rate_offset added), so '
+              'this is the mean rate of the first wingbeat; with rest it is the rate at t = 0.',
+              low=-100.0, high=100.0, length=3),
+    ParamSpec('initial.thorax', 'steady',
+              "Wings at the start: 'steady' (already flapping the symmetric Eq. 11 motion, as in "
+              "flight) or 'rest' (the thorax start-up transient kicks the body).",
+              choices=('steady', 'rest')),
+    ParamSpec('wait_for', [''], 'Nodes that must report ready before wingbeat -1.'),
+    ParamSpec('liveness_timeout_s', 5.0,
+              'Lockstep: end the run if no command for this long [s, wall].',
+              low=0.05, high=3600.0),
+    ParamSpec('startup_timeout_s', STARTUP_TIMEOUT_S,
+              'End the run if the graph is not ready by then [s, wall].', low=0.1, high=3600.0),
+    ParamSpec('publish_truth', True, 'Publish TruthState, pose and twist.'),
+    ParamSpec('publish_thorax', True, 'Publish ThoraxWingbeat.'),
+)
