@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
+import warnings
 from pathlib import Path
 
 import pytest
@@ -20,7 +21,8 @@ from rosbags.interfaces import QosDurability, QosHistory, QosReliability
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
-from mfi_bringup.recorder_node import RecorderNode
+from mfi_bringup.node_params import FREE_SPACE_MARGIN_BYTES
+from mfi_bringup.recorder_node import EXIT_OVER_BUDGET, RecorderNode
 from mfi_common import bags, topics
 from mfi_common.ros import qos
 from mfi_common.ros.params import ParameterError
@@ -38,6 +40,9 @@ FLUSH_PERIOD_S = 0.1
 FLUSH_PERIOD_NS = round(FLUSH_PERIOD_S * 1e9)
 #: Wingbeats published per run: k = -1 .. N_WINGBEATS - 2, about 0.53 s of sim time (6 segments).
 N_WINGBEATS = 80
+#: What a segment file of two topics holds beyond its messages (definitions, index, summary),
+#: twice: the two segments a BagWriter keeps open [bytes].
+SEGMENT_OVERHEAD_BYTES = 16_000
 
 DOMAIN = unique_domain_id()
 os.environ['ROS_DOMAIN_ID'] = str(DOMAIN)
@@ -254,3 +259,56 @@ def test_sigkill_keeps_every_wingbeat_up_to_the_last_flush(ros, tmp_path):
     # Reach: lost at most the two open periods of wingbeats.
     lost = N_WINGBEATS - len(expected_k)
     assert 0 < lost <= 2 * FLUSH_PERIOD_NS // PERIOD_NS + 1
+
+
+def test_size_budget_closes_the_bag_and_stops_with_one_line(ros, tmp_path):
+    """At size_budget_bytes the recorder closes the bag (readable, every message written so far)
+    and ends with EXIT_OVER_BUDGET; the bag ends within two segments' definitions and summaries
+    of the budget."""
+    ctx, executor, node = ros
+    out = tmp_path / 'bag'
+    budget = 60_000
+    recorder = RecorderNode(context=ctx, parameter_overrides=[
+        Parameter('output', value=str(out)),
+        Parameter('topics', value=[topics.CLOCK, topics.OCELLI]),
+        Parameter('flush_period_s', value=FLUSH_PERIOD_S),
+        Parameter('size_budget_bytes', value=budget),
+    ])
+    executor.add_node(recorder)
+    source = Source(node)
+    try:
+        spin_until(executor, source.recorder_ready, 'the recorder heartbeat (ready)')
+        source.publish(2000)
+        spin_until(executor, lambda: recorder.done_code is not None, 'the budget stop')
+    finally:
+        executor.remove_node(recorder)
+        recorder.close()
+        recorder.destroy_node()
+        source.close()
+    assert recorder.done_code == EXIT_OVER_BUDGET and recorder.bag is None
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')  # readable as it is: no repair
+        summary = bags.bag_summary(out)
+    assert 0 < summary.message_count < 2 * 2000
+    size = sum(p.stat().st_size for p in out.iterdir())
+    assert abs(size - budget) < SEGMENT_OVERHEAD_BYTES
+
+
+def test_no_room_for_a_bag_is_a_configuration_error(ros, tmp_path, monkeypatch):
+    ctx, _, _ = ros
+    monkeypatch.setattr(bags, 'free_bytes', lambda path: FREE_SPACE_MARGIN_BYTES // 2)
+    with pytest.raises(ParameterError) as err:
+        RecorderNode(context=ctx, parameter_overrides=[Parameter('output',
+                                                                 value=str(tmp_path / 'b'))])
+    assert "'output'" in str(err.value) and 'free' in str(err.value)
+    assert not (tmp_path / 'b').exists()
+    # Less free than the budget: the budget is capped at the free space less the margin.
+    monkeypatch.setattr(bags, 'free_bytes', lambda path: FREE_SPACE_MARGIN_BYTES + 10**6)
+    recorder = RecorderNode(context=ctx, parameter_overrides=[
+        Parameter('output', value=str(tmp_path / 'c'))])
+    try:
+        assert recorder.budget_bytes == 10**6
+        assert 'free space' in recorder.budget_text
+    finally:
+        recorder.close()
+        recorder.destroy_node()

@@ -66,9 +66,9 @@ from mfi_msgs.msg import Heartbeat
 NODE_NAME = 'recorder'
 #: How often readiness is re-checked [s, wall]: short next to the start-up barrier, little load.
 READY_CHECK_PERIOD_S = 0.05
-#: How often the bag's size and the free space are checked [s, wall]: a bag grows ~17 MB/s at
-#: most, so it ends at most ~10 MB past its budget.
-BUDGET_CHECK_PERIOD_S = 0.5
+#: How often the free disk space is checked [s, wall] (the bag's own size is checked at every
+#: message): the graph records ~17 MB/s at most, far less than the margin kept free per period.
+FREE_SPACE_CHECK_PERIOD_S = 0.5
 #: Exit status when the bag reached its size budget (or the disk its margin).
 EXIT_OVER_BUDGET = 5
 #: Named profile each stream's publishers offer (qos.py); anything else is per-wingbeat data.
@@ -207,8 +207,8 @@ class RecorderNode(Node):
         if wall_period_s > 0:
             self._flush_timer = self.create_timer(wall_period_s, self._wall_flush, clock=steady)
         self.done_code: int | None = None
-        self._budget_timer = self.create_timer(BUDGET_CHECK_PERIOD_S, self._check_budget,
-                                               clock=steady)
+        self._disk_timer = self.create_timer(FREE_SPACE_CHECK_PERIOD_S, self._check_free_space,
+                                             clock=steady)
         self._check_ready()
         self.get_logger().info(
             f'recording {len(names)} topics to {self.output} ({self.storage}, segments of '
@@ -231,24 +231,23 @@ class RecorderNode(Node):
                           f'below size_budget_bytes = {self.size_budget_bytes}')
         return self.size_budget_bytes, f'size_budget_bytes = {self.size_budget_bytes}'
 
-    def _check_budget(self) -> None:
-        """Past the budget, or the disk nearly full: close the bag (readable) and stop."""
+    def _check_free_space(self) -> None:
+        """The disk nearly full (by anything, not only this bag): stop before it is."""
         if self.bag is None:
             return
-        size = self.bag.size_bytes
         free = bags.free_bytes(self.output)
-        if size > self.budget_bytes:
-            why = f'{size} bytes exceed the size budget ({self.budget_text})'
-        elif free < FREE_SPACE_MARGIN_BYTES:
-            why = f'the disk has only {_mib(free)} free (the recorder keeps ' \
-                  f'{_mib(FREE_SPACE_MARGIN_BYTES)})'
-        else:
-            return
-        path = self.bag.path
-        self.close()
+        if free < FREE_SPACE_MARGIN_BYTES:
+            self._stop_recording(f'the disk has only {_mib(free)} free (the recorder keeps '
+                                 f'{_mib(FREE_SPACE_MARGIN_BYTES)})')
+
+    def _stop_recording(self, why: str) -> None:
+        """Over budget: close the bag (readable), log one error line, end with EXIT_OVER_BUDGET."""
+        bag, self.bag = self.bag, None  # no drain: what is still queued stays out
+        bag.close()
         self.get_logger().error(
-            f'bag size budget: {why}; bag {path} closed (readable), recorder stopped '
-            '(record.size_budget_bytes in the scenario, size_budget_bytes by hand)')
+            f'bag {bag.path}: {why}; bag closed (readable, {sum(bag.counts().values())} '
+            'messages), recording stopped (raise record.size_budget_bytes in the scenario, or '
+            'size_budget_bytes by hand)')
         self.done_code = EXIT_OVER_BUDGET
 
     # -- recording
@@ -271,6 +270,9 @@ class RecorderNode(Node):
             )
         if self.bag is not None:
             self.bag.write(name, stamp, data)
+            if self.bag.size_bytes > self.budget_bytes:
+                self._stop_recording(f'it reached its size budget ({self.bag.size_bytes} bytes '
+                                     f'with its open segments closed; {self.budget_text})')
 
     def _wall_flush(self) -> None:
         if self.bag is not None and self.bag.pending_count:
@@ -325,6 +327,8 @@ class RecorderNode(Node):
         if self.bag is None:
             return
         taken = self.drain()
+        if self.bag is None:  # the drain took it over budget: closed already
+            return
         bag, self.bag = self.bag, None
         bag.close()
         counts = bag.counts()

@@ -54,6 +54,9 @@ STORAGES: Mapping[str, StoragePlugin] = {
 STORAGE_SUFFIX: Mapping[str, str] = {'mcap': '.mcap', 'sqlite3': '.db3'}
 #: CDR encapsulation header length [bytes]: 2 bytes representation id + 2 bytes options.
 CDR_HEADER_BYTES = 4
+#: Bytes a message record adds to its payload in a segment file: the MCAP record's opcode and
+#: length (9) and its channel id, sequence, log and publish times (22); sqlite3 rows are close.
+MESSAGE_RECORD_BYTES = 31
 #: Representation ids of little- and big-endian plain CDR (the first two bytes of a payload).
 CDR_LE, CDR_BE = b'\x00\x01', b'\x00\x00'
 
@@ -208,6 +211,7 @@ class _OpenSegment:
     pending: dict[str, int]
     start_ns: int = 2**63 - 1
     end_ns: int = 0
+    bytes: int = 0  # message records written (partly still in the writer's memory)
 
     @property
     def count(self) -> int:
@@ -265,6 +269,9 @@ class BagWriter:
         self._opened = 0  # segments opened so far (names the temporary folders)
         self._closed = False
         self._definitions: dict[str, tuple[str, str]] = {}
+        self._closed_bytes = 0  # closed segment files
+        self._metadata_bytes = 0
+        self._segment_overhead = 0  # largest file size less message records of a segment
         self.path.mkdir(parents=True)
         self._write_metadata()  # an empty but valid bag from the start
 
@@ -295,19 +302,17 @@ class BagWriter:
             seg = self._open[grid] = self._open_segment()
         seg.writer.write(seg.conns[topic], timestamp_ns, data)
         seg.pending[topic] += 1
+        seg.bytes += len(data) + MESSAGE_RECORD_BYTES
         seg.start_ns = min(seg.start_ns, timestamp_ns)
         seg.end_ns = max(seg.end_ns, timestamp_ns)
 
     @property
     def size_bytes(self) -> int:
-        """Bytes the bag holds on disk now: closed segments, open ones so far, metadata."""
-        size = sum(seg.size for seg in self.segments)
-        suffix = STORAGE_SUFFIX[self.storage]
-        paths = [s.writer.path / f'{s.writer.path.name}{suffix}' for s in self._open.values()]
-        for path in [*paths, self.path / 'metadata.yaml']:
-            with contextlib.suppress(FileNotFoundError):
-                size += path.stat().st_size
-        return size
+        """Bytes of the bag: its closed segment files, metadata.yaml and, for each open segment,
+        its message records (on disk or still buffered) plus what closing a segment has added so
+        far (definitions, index, summary). O(1): the recorder checks it per message."""
+        return self._closed_bytes + self._metadata_bytes + sum(
+            seg.bytes + self._segment_overhead for seg in self._open.values())
 
     @property
     def pending_count(self) -> int:
@@ -369,6 +374,9 @@ class BagWriter:
             os.replace(writer.path / f'{writer.path.name}{suffix}', final)
             self.segments.append(_Segment(final, seg.start_ns, seg.end_ns, seg.count,
                                           final.stat().st_size))
+            self._closed_bytes += self.segments[-1].size
+            self._segment_overhead = max(self._segment_overhead,
+                                         self.segments[-1].size - seg.bytes)
             for name, n in seg.pending.items():
                 self.topics[name].count += n
         shutil.rmtree(writer.path, ignore_errors=True)
@@ -420,7 +428,9 @@ class BagWriter:
                 .replace(f'  files: {_FILES_SLOT}\n', f'  files:\n{files}'))
 
     def _write_metadata(self) -> None:
-        write_metadata(self.path, self._metadata_text())
+        text = self._metadata_text()
+        write_metadata(self.path, text)
+        self._metadata_bytes = len(text.encode())
 
 
 def metadata_document(storage: str, topic_list: Sequence[_Topic], segs: Sequence[_Segment],
@@ -580,8 +590,9 @@ def open_reader(path: str | Path) -> Reader:
         shutil.rmtree(scratch, ignore_errors=True)
         raise
     warnings.warn(BagRecoveryWarning(
-        f'bag {path} read in part: {"; ".join(notes) or first}. To keep a repaired copy: '
-        f'scripts/bag.py reindex {path} <new folder>'), stacklevel=2)
+        f'bag {path} does not open as it is, read from a repaired copy: '
+        f'{"; ".join(notes) or first}. To keep one: scripts/bag.py reindex {path} <new folder>'),
+        stacklevel=2)
     return reader
 
 
