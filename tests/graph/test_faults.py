@@ -61,6 +61,22 @@ def _shm_locks(pids: set[int]) -> set[str]:
     return held
 
 
+def _left_behind(held: set[str], before: set[str]) -> set[str]:
+    """Of the shared-memory files the run's processes held (lock files, and the segments or
+    ports they lock), those the run created that are still there with nobody holding them:
+    zombies. A shared port (fastrtps_port7000..) another live process holds now is its, not
+    the run's."""
+    shm = fastdds_shm.SHM_DIR
+    left = set()
+    for name in held | {n[:-3] for n in held}:
+        if name in before or not (shm / name).exists():
+            continue
+        locks = [shm / f'{name}{s}' for s in ('_el', '_sl')] if name not in held else [shm / name]
+        if not any(lock.exists() and fastdds_shm._held(lock) for lock in locks):
+            left.add(name)
+    return left
+
+
 class Watched:
     """A command run to its end while its processes and their shared-memory files are noted."""
 
@@ -94,8 +110,7 @@ class Watched:
     def assert_nothing_left(self) -> None:
         for pid in self.pids:
             assert not Path(f'/proc/{pid}').exists(), f'process {pid} outlived the run'
-        created = {n for n in self.shm | {n[:-3] for n in self.shm} if n not in self.before}
-        left = {n for n in created if (fastdds_shm.SHM_DIR / n).exists()}
+        left = _left_behind(self.shm, self.before)
         assert not left, f'shared-memory files of the run left: {sorted(left)}'
 
 
@@ -241,5 +256,4 @@ def test_node_started_by_hand_takes_an_int_for_a_float(tmp_path) -> None:
     text = err.read_text()
     assert 'configuration error' not in text and 'Traceback' not in text
     assert not Path(f'/proc/{proc.pid}').exists()
-    created = {n for n in shm | {n[:-3] for n in shm} if n not in before}
-    assert shm and not any((fastdds_shm.SHM_DIR / n).exists() for n in created), sorted(shm)
+    assert shm and not _left_behind(shm, before), sorted(shm)

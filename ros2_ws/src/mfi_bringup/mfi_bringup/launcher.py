@@ -215,11 +215,8 @@ class Process:
 
 
 def _hosts(config: dict[str, Any]) -> dict[str, dict[str, Any]]:
-    hosts = config.get('hosts') or {}
-    for name, h in hosts.items():
-        if not isinstance(h, dict) or 'address' not in h:
-            raise LaunchError(f'hosts.{name}: needs an "address" (and optionally "netns")')
-    return hosts
+    """The scenario's hosts (checked by mfi_bringup.scenario)."""
+    return config.get('hosts') or {}
 
 
 def _commands(config: dict[str, Any], params_file: Path, bag: Path | None) -> dict[str, Process]:
@@ -396,7 +393,7 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
         planned = {n: p for n, p in planned.items() if p.host == only_host}
         if not planned:
             raise LaunchError(f'--host {only_host}: no node runs on that host')
-    unbounded = params.get(_time_owner_name_of(config), {}).get('num_wingbeats') == 0
+    unbounded = params[time_owner_name(node_specs(config))].get('num_wingbeats') == 0
     default_timeout = None if unbounded else DEFAULT_WALL_TIMEOUT_S
     wall_timeout_s = runcfg.get('wall_timeout_s', default_timeout)
 
@@ -510,7 +507,3 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
     else:
         warn(f'[launch] FAILED: {reason} (logs: {run_dir / "logs"})')
     return result
-
-
-def _time_owner_name_of(config: dict[str, Any]) -> str:
-    return time_owner_name(node_specs(config))
