@@ -17,6 +17,7 @@ from domain_coordinator import domain_id
 
 from mfi_bringup.launcher import LaunchError, load_config, node_parameters
 from mfi_bringup.launcher import run as launch_run
+from mfi_bringup.scenario import DEFAULT_WALL_TIMEOUT_S, wall_timeout_s
 
 pytestmark = pytest.mark.core
 
@@ -82,6 +83,12 @@ def test_unbounded_is_asked_for_by_name() -> None:
     assert node_parameters(config, None)['plant']['num_wingbeats'] == 0
     config['run']['num_wingbeats'] = 7
     assert node_parameters(config, None)['plant']['num_wingbeats'] == 7
+
+
+def test_only_an_unbounded_run_goes_without_a_wall_timeout() -> None:
+    assert wall_timeout_s({}, 100) == DEFAULT_WALL_TIMEOUT_S
+    assert wall_timeout_s({}, 0) is None  # 'unbounded': until Ctrl-C or the size budget
+    assert wall_timeout_s({'wall_timeout_s': 30.0}, 0) == 30.0
 
 
 def test_unbounded_by_the_back_door_is_refused(capsys, tmp_path) -> None:

@@ -46,7 +46,6 @@ from mfi_common.node_spec import NodeSpec
 from . import fastdds_shm
 from .errors import LaunchError, MfiBringupError
 from .scenario import (
-    DEFAULT_WALL_TIMEOUT_S,
     DEFAULT_WINGBEATS,
     RECORDER_NODE,
     apply_overrides,
@@ -56,6 +55,7 @@ from .scenario import (
     node_specs,
     num_wingbeats,
     time_owner_name,
+    wall_timeout_s,
 )
 
 __all__ = ['LaunchError', 'LaunchResult', 'MfiBringupError', 'apply_overrides', 'load_config',
@@ -393,9 +393,8 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
         planned = {n: p for n, p in planned.items() if p.host == only_host}
         if not planned:
             raise LaunchError(f'--host {only_host}: no node runs on that host')
-    unbounded = params[time_owner_name(node_specs(config))].get('num_wingbeats') == 0
-    default_timeout = None if unbounded else DEFAULT_WALL_TIMEOUT_S
-    wall_timeout_s = runcfg.get('wall_timeout_s', default_timeout)
+    timeout_s = wall_timeout_s(runcfg, params[time_owner_name(node_specs(config))].get(
+        'num_wingbeats'))
 
     with contextlib.ExitStack() as stack:
         domain = runcfg.get('domain_id', 'auto')
@@ -472,9 +471,9 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
                     reason = '; '.join(_why(run_dir, n, f'{n} died (status {procs[n].returncode})')
                                        for n in dead)
                     break
-                if wall_timeout_s is not None and time.monotonic() - t0 > wall_timeout_s:
+                if timeout_s is not None and time.monotonic() - t0 > timeout_s:
                     failed.append(owner)
-                    reason = f'wall timeout of {wall_timeout_s:g} s (run.wall_timeout_s)'
+                    reason = f'wall timeout of {timeout_s:g} s (run.wall_timeout_s)'
                     break
         finally:
             _stop(procs)

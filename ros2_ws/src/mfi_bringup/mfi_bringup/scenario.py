@@ -210,6 +210,14 @@ def num_wingbeats(run: dict[str, Any], plant: NodeSpec | None) -> int | None:
                       f"integer in [1, {high}], or '{UNBOUNDED}' to fly until stopped")
 
 
+def wall_timeout_s(run: dict[str, Any], plant_wingbeats: int | None) -> float | None:
+    """The run's wall-clock bound [s]: run.wall_timeout_s if given, else DEFAULT_WALL_TIMEOUT_S
+    for a bounded run and none for an unbounded one (`plant_wingbeats` 0: it was asked for)."""
+    if 'wall_timeout_s' in run:
+        return run['wall_timeout_s']
+    return None if plant_wingbeats == 0 else DEFAULT_WALL_TIMEOUT_S
+
+
 def check_config(config: dict[str, Any]) -> dict[str, NodeSpec]:
     """Check the whole scenario in place (values converted where ROS needs it); return the node
     specs by name. LaunchError, one line, for the first mistake."""
