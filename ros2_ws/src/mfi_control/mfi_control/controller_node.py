@@ -19,18 +19,12 @@ from ament_index_python.packages import PackageNotFoundError, get_package_share_
 
 from mfi_common import topics
 from mfi_common.ros import qos
-from mfi_common.ros.params import ParameterError, declare
 from mfi_common.ros.runner import main_for
 from mfi_control.command_source import CommandSource
 from mfi_control.errors import MfiControlError, ModelPeriodError
-from mfi_control.lqr import (
-    DEFAULT_Q_DIAG,
-    DEFAULT_R_DIAG,
-    LARGE_ANGLE_MODES,
-    ControllerConfig,
-    LqrController,
-)
+from mfi_control.lqr import ControllerConfig, LqrController
 from mfi_control.model_file import load_model
+from mfi_control.node_params import CONTROLLER_PARAMS
 from mfi_control.sensor_sync import Readings
 from mfi_msgs.msg import AttitudeSetpoint
 
@@ -47,22 +41,14 @@ def default_model_path() -> str:
 
 
 class ControllerNode(CommandSource):
+    params = CONTROLLER_PARAMS
+
     def __init__(self, **kwargs) -> None:
         super().__init__('controller', **kwargs)
-        path = declare(self, 'model_file', '', 'Identified model YAML ("" = the shipped one).')
-        q = declare(self, 'q_diag', list(DEFAULT_Q_DIAG), 'LQR state weights (diagonal of Q).',
-                    low=0.0, high=1e9)
-        r = declare(self, 'r_diag', list(DEFAULT_R_DIAG),
-                    'LQR input weights (diagonal of R), > 0.', low=1e-12, high=1e9)
-        if len(q) != 6 or len(r) != 3:
-            raise ParameterError("parameters 'q_diag' and 'r_diag' need 6 and 3 entries")
-        config = ControllerConfig(
-            large_angle=declare(self, 'large_angle', 'none', 'Large-angle option.',
-                                choices=LARGE_ANGLE_MODES),
-            frequency_hz=self.frequency_hz,
-        )
-        setpoint = [declare(self, f'setpoint.{n}', 0.0, f'Initial {n} setpoint [rad].',
-                            low=-np.pi, high=np.pi) for n in ('roll', 'pitch', 'yaw')]
+        p = self.p
+        path, q, r = p['model_file'], p['q_diag'], p['r_diag']
+        config = ControllerConfig(large_angle=p['large_angle'], frequency_hz=self.frequency_hz)
+        setpoint = [p[f'setpoint.{axis}'] for axis in ('roll', 'pitch', 'yaw')]
         model_path = path or default_model_path()
         model = load_model(model_path)
         try:
