@@ -33,7 +33,7 @@ def bag(request, tmp_path):
     writer = bags.BagWriter(path, request.param, split_period_ns=5 * PERIOD_NS)
     writer.add_topic('/mfi/sensors/halteres', 'mfi_msgs/msg/HalteresReading',
                      [to_bag_qos(qos.WINGBEAT_QOS)])
-    writer.add_topic('/clock', 'rosgraph_msgs/msg/Clock', [to_bag_qos(qos.CLOCK_QOS)])
+    writer.add_topic('/clock', 'rosgraph_msgs/msg/Clock', [to_bag_qos(qos.SETPOINT_QOS)])
     for k in range(-1, N - 1):
         ns = (k + 1) * PERIOD_NS
         stamp = T['builtin_interfaces/msg/Time'](sec=ns // 10**9, nanosec=ns % 10**9)
@@ -56,7 +56,7 @@ def test_info_reports_storage_counts_times_and_qos(bag):
     assert f'Duration:          {(N - 1) * PERIOD_NS / 1e9:.9f}s' in text
     assert ('Topic: /mfi/sensors/halteres | Type: mfi_msgs/msg/HalteresReading | '
             f'Count: {N} | Serialization Format: cdr') in text
-    assert 'history=keep_last, depth=1, reliability=reliable' in text  # /clock's CLOCK_QOS
+    assert 'history=keep_last, depth=1, reliability=reliable' in text  # a keep-last profile
     assert qos.WINGBEAT_QOS.history == HistoryPolicy.KEEP_ALL
     assert 'history=keep_all' in text
     # The command line prints the same.

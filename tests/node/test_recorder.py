@@ -98,8 +98,7 @@ class Source:
 
     def __init__(self, node) -> None:
         self.node = node
-        # Keep-all here (CLOCK_QOS keeps 1): this source bursts N clocks at once, a plant sends one
-        # per wingbeat in lockstep. The recorder's keep-all reliable subscription matches both.
+        # Keep-all reliable, as CLOCK_QOS: the recorder's keep-all reliable subscription gets all.
         self.clock = node.create_publisher(Clock, topics.CLOCK, qos.WINGBEAT_QOS)
         self.ocelli = node.create_publisher(OcelliReading, topics.OCELLI, qos.WINGBEAT_QOS)
         self.beats: list[Heartbeat] = []

@@ -20,11 +20,12 @@ WINGBEAT_QOS = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 
-#: /clock: the plant publishes one message per wingbeat; subscribers want the latest only (as
-#: rclpy's own time source does).
+#: /clock: the plant publishes one message per wingbeat. Subscribers choose the latest only
+#: (rclpy's time source reads best effort, depth 1), but the writer keeps every sample until each
+#: reliable reader (the recorder) has it: with a depth-1 writer a recorder that lagged by one
+#: wingbeat under load lost clocks from the bag.
 CLOCK_QOS = QoSProfile(
-    depth=1,
-    history=HistoryPolicy.KEEP_LAST,
+    history=HistoryPolicy.KEEP_ALL,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
@@ -47,10 +48,10 @@ READY_QOS = QoSProfile(
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
 
-#: Standard geometry_msgs views of the truth, for external tools: latest wins.
+#: Standard geometry_msgs views of the truth, for external tools (which read as they like); the
+#: writer keeps every sample for reliable readers, so the recorder's bag misses none (as CLOCK_QOS).
 VIEW_QOS = QoSProfile(
-    depth=10,
-    history=HistoryPolicy.KEEP_LAST,
+    history=HistoryPolicy.KEEP_ALL,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
