@@ -169,7 +169,7 @@ def test_in_process_recording_stamps_qos_types(ros, tmp_path):
         assert offered.history == QosHistory.KEEP_ALL
         assert offered.durability == QosDurability.VOLATILE
         (clock_qos,) = conns['/clock'].ext.offered_qos_profiles
-        assert (clock_qos.history, clock_qos.depth) == (QosHistory.KEEP_LAST, 1)
+        assert clock_qos.history == QosHistory.KEEP_ALL  # CLOCK_QOS, as offered by the source
     finally:
         reader.close()
 

@@ -49,7 +49,7 @@ READY_QOS = QoSProfile(
 )
 
 #: Standard geometry_msgs views of the truth, for external tools (which read as they like); the
-#: writer keeps every sample for reliable readers, so the recorder's bag misses none (as CLOCK_QOS).
+#: writer keeps every sample for reliable readers, so the bag misses none (as CLOCK_QOS).
 VIEW_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_ALL,
     reliability=ReliabilityPolicy.RELIABLE,
