@@ -2,13 +2,15 @@
 discovery, so parallel test runs (and CI next to a developer) never hear each other.
 
 The id is reserved for the life of the test process with ros-jazzy-domain-coordinator's scheme (a
-bound port 32768 + id); each call reserves a new one.
+bound port 32768 + id); each call reserves a new one. And signals: a node process a test stops
+with SIGINT starts with SIGINT at its default, whatever the test run inherited.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import signal
 
 from domain_coordinator import domain_id
 
@@ -31,3 +33,11 @@ def isolated_env(domain: int | None = None) -> dict[str, str]:
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env.pop('ROS_STATIC_PEERS', None)
     return env
+
+
+def default_sigint() -> None:
+    """preexec_fn of a node process that a test stops with SIGINT. A test run started as a
+    background job without job control (`scripts/test ... &` in a script) has SIGINT ignored, its
+    children inherit that, and the node runner keeps an inherited-ignored SIGINT ignored (as
+    Python does), so the node would not stop: give it SIGINT's default back before exec."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

@@ -15,7 +15,7 @@ import pytest
 import rclpy
 from node_harness import private_context, spin_until
 from rclpy.parameter import Parameter
-from ros_isolation import isolated_env, unique_domain_id
+from ros_isolation import default_sigint, isolated_env, unique_domain_id
 from rosbags.interfaces import QosDurability, QosHistory, QosReliability
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
@@ -185,7 +185,7 @@ def start_recorder(out: Path, storage: str) -> subprocess.Popen:
            '-p', f'topics:=[{topics.CLOCK}, {topics.OCELLI}]',
            '-p', f'flush_period_s:={FLUSH_PERIOD_S}', '-p', 'flush_wall_period_s:=0.0']
     return subprocess.Popen(cmd, env=isolated_env(DOMAIN), stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+                            stderr=subprocess.STDOUT, text=True, preexec_fn=default_sigint)
 
 
 def run_and_stop(ros, out: Path, storage: str, sig: int, until=None,

@@ -2,7 +2,9 @@
 
 init, build the nodes, spin, then shut the executor down, destroy the nodes and try_shutdown. A
 configuration error (ParameterError, or any ValueError raised while building a node) is logged
-with its message and exits with status 2 before anything runs.
+with its message and exits with status 2 before anything runs. An exception raised later, while
+spinning (a ValueError from a callback too), is a crash: its traceback goes to stderr (the node's
+log) at once, the teardown runs as after a stop (bags are closed) and the status is 1.
 
 Stopping (SIGINT, SIGTERM): rclpy's own handlers are not installed. They shut the context down
 from a helper thread and raise KeyboardInterrupt wherever the main thread happens to be, which may
@@ -12,8 +14,12 @@ once survived SIGINT and SIGTERM alike. Here the first signal only asks the spin
 context in a fixed order, and a second signal interrupts at once. A watchdog bounds the whole
 stop: if the process is not gone STOP_WATCHDOG_S after the request, faulthandler writes every
 thread's stack to stderr (the node's log) and exits with status 1, so a hang is reported with
-where it hung, before the launcher escalates. A SIGINT that was ignored when the process started
-(a background job without job control, nohup) stays ignored, as Python itself does.
+where it hung, before the launcher escalates. The request is also taken by a watcher thread woken
+through signal.set_wakeup_fd, because Python runs a signal handler only when the main thread
+returns to bytecode: a main thread blocked in C or C++ (a callback's C call, a wait inside the
+executor) would otherwise never see the signal, and the node would survive it silently. A SIGINT
+that was ignored when the process started (a background job without job control, nohup) stays
+ignored, as Python itself does, and the node's log says so.
 
 Spinning: the EventsExecutor is the fastest on these wheels (about 200 us inter-process round trip)
 but its spin() is broken here (busy loop, ignores signals), so it is driven by spin_once with a
@@ -26,6 +32,8 @@ import faulthandler
 import os
 import signal
 import sys
+import threading
+import traceback
 from collections.abc import Callable
 from types import FrameType
 
@@ -38,6 +46,8 @@ from rclpy.signals import SignalHandlerOptions
 SPIN_TIMEOUT_S = 0.1
 #: Exit status for a configuration error (like a command-line usage error).
 EXIT_CONFIG_ERROR = 2
+#: Exit status of a node that crashed while spinning (as Python's for an uncaught exception).
+EXIT_CRASH = 1
 #: Bound of a stop [s], from the request to the process's exit: below the launcher's SIGINT grace
 #: (mfi_bringup.launcher.STOP_GRACE_S[0] = 10 s), so a hung node dumps its stacks first.
 STOP_WATCHDOG_S = 8.0
@@ -46,13 +56,19 @@ EXECUTOR_SHUTDOWN_S = 2.0
 
 
 class StopRequest:
-    """SIGINT/SIGTERM handling of a node process: the first signal sets `signum`, a second raises
-    KeyboardInterrupt. Python runs the handler in the main thread between bytecodes, so setting
-    the flag never cuts a callback or a bag write in half."""
+    """SIGINT/SIGTERM handling of a node process: the first signal sets `signum` and arms the
+    stop watchdog, a second raises KeyboardInterrupt. Python runs the handler in the main thread
+    between bytecodes, so setting the flag never cuts a callback or a bag write in half; the
+    watcher thread takes the same request when the main thread is stuck outside bytecode."""
 
     def __init__(self) -> None:
         self.signum: int | None = None
+        #: Signals that were ignored at start and are left so.
+        self.ignored: list[int] = []
         self._previous: dict[int, object] = {}
+        self._handled = 0  # signals seen by the main-thread handler
+        self._lock = threading.Lock()
+        self._watcher: _SignalWatcher | None = None
 
     @property
     def requested(self) -> bool:
@@ -61,20 +77,67 @@ class StopRequest:
     def install(self) -> None:
         for sig in (signal.SIGINT, signal.SIGTERM):
             if signal.getsignal(sig) is signal.SIG_IGN:
+                self.ignored.append(sig)
                 continue  # ignored at start (background job, nohup): keep it so
             self._previous[sig] = signal.signal(sig, self._on_signal)
+        if self._previous:
+            self._watcher = _SignalWatcher(self)
 
     def uninstall(self) -> None:
         """Give the signals back (after the teardown a SIGTERM terminates as usual)."""
+        if self._watcher is not None:
+            self._watcher.close()
+            self._watcher = None
         for sig, handler in self._previous.items():
             signal.signal(sig, handler)
         self._previous.clear()
 
-    def _on_signal(self, signum: int, _frame: FrameType | None) -> None:
-        if self.signum is not None:
-            raise KeyboardInterrupt
-        self.signum = signum
+    def request(self, signum: int) -> None:
+        """Take a stop request (from either thread): the first one sets `signum` and arms the
+        watchdog, later ones change nothing."""
+        with self._lock:
+            if self.signum is not None:
+                return
+            self.signum = signum
         arm_stop_watchdog()
+
+    def _on_signal(self, signum: int, _frame: FrameType | None) -> None:
+        self._handled += 1
+        if self._handled > 1:
+            raise KeyboardInterrupt
+        self.request(signum)
+
+
+class _SignalWatcher:
+    """A daemon thread that reads the signal numbers Python's C-level handler writes to the
+    wakeup fd (at once, whatever the main thread is doing) and passes a stop request on. The
+    read blocks without the GIL, so it costs nothing while no signal comes."""
+
+    #: Byte that tells the thread to end (no signal has number 0).
+    _EXIT = 0
+
+    def __init__(self, stop: StopRequest) -> None:
+        self._stop = stop
+        self._read_fd, self._write_fd = os.pipe()
+        os.set_blocking(self._write_fd, False)  # set_wakeup_fd requires it
+        self._previous_fd = signal.set_wakeup_fd(self._write_fd, warn_on_full_buffer=False)
+        self._thread = threading.Thread(target=self._run, name='mfi-stop-watcher', daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while data := os.read(self._read_fd, 64):
+            for signum in data:
+                if signum == self._EXIT:
+                    return
+                if signum in (signal.SIGINT, signal.SIGTERM):
+                    self._stop.request(signum)
+
+    def close(self) -> None:
+        signal.set_wakeup_fd(self._previous_fd)
+        os.write(self._write_fd, bytes([self._EXIT]))
+        self._thread.join()
+        os.close(self._read_fd)
+        os.close(self._write_fd)
 
 
 def arm_stop_watchdog(timeout_s: float = STOP_WATCHDOG_S) -> None:
@@ -101,10 +164,17 @@ def make_executor(context=None):
 def spin_nodes(nodes: list[Node], executor=None, stop: StopRequest | None = None) -> int:
     """Spin `nodes` until shutdown, a stop request, or one sets `done_code`; return the status.
 
-    The executor is shut down before returning (it must let go of the nodes' entities before
-    they are destroyed).
+    An exception out of the spin (a callback's, a ValueError too) is a crash: its traceback goes
+    to stderr at once (before a teardown that might hang) and the status is EXIT_CRASH. The
+    executor is shut down before returning (it must let go of the nodes' entities before they
+    are destroyed).
     """
     executor = executor or make_executor()
+    if stop is not None and nodes:
+        for sig in stop.ignored:
+            nodes[0].get_logger().info(
+                f'{signal.Signals(sig).name} ignored since start (inherited): it does not stop '
+                'this node')
     try:
         for node in nodes:
             executor.add_node(node)
@@ -115,6 +185,13 @@ def spin_nodes(nodes: list[Node], executor=None, stop: StopRequest | None = None
                 if code is not None:
                     return int(code)
         return 0
+    except ExternalShutdownException:
+        raise  # the context was shut down: a stop, not a crash
+    except Exception:
+        names = ', '.join(node.get_name() for node in nodes)
+        print(f'[{names}] crashed while spinning:\n{traceback.format_exc()}', end='',
+              file=sys.stderr, flush=True)
+        return EXIT_CRASH
     finally:
         executor.shutdown(timeout_sec=EXECUTOR_SHUTDOWN_S)
 
@@ -124,7 +201,8 @@ def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None
     """init, build the nodes, spin them on one executor, tear down; return the exit status.
 
     A ValueError while building (a bad parameter) is reported with `label` and exits with
-    EXIT_CONFIG_ERROR before anything runs. Nodes with a `close()` have it called before
+    EXIT_CONFIG_ERROR before anything runs; one raised while spinning is a crash (spin_nodes,
+    EXIT_CRASH). Nodes with a `close()` have it called before
     destroy_node (the recorder drains its queues and closes its bag there), on a valid context.
     """
     stop = StopRequest()
@@ -152,8 +230,8 @@ def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None
                 close()
             node.destroy_node()
         rclpy.try_shutdown()
+        stop.uninstall()  # first: its watcher thread could arm the watchdog again
         faulthandler.cancel_dump_traceback_later()
-        stop.uninstall()
     return code
 
 
