@@ -44,7 +44,6 @@ from mfi_control.campaign import (
     fly_batch,
     plan_experiments,
     plan_segments,
-    record_segment,
 )
 from mfi_control.excitation import ExcitationConfig, InitialConditionConfig
 from mfi_control.identification import (
@@ -52,21 +51,33 @@ from mfi_control.identification import (
     IdentificationReport,
     Segment,
     identify,
-    plot_validation,
     structure_closeness,
-    validate_open_loop,
 )
 from mfi_control.model_file import IdentifiedModel, save_model
+from mfi_control.uncertainty import fit_uncertainty
+from mfi_control.validation import (
+    DEFAULT_VALIDATION_EXPERIMENTS,
+    plot_validation_distribution,
+    validation_distribution,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 TEMPLATE = ROOT / 'scenarios' / 'identify.yaml'
 DEFAULT_MODEL = ROOT / 'ros2_ws' / 'src' / 'mfi_control' / 'config' / 'identified_model.yaml'
 #: Fig. 8: a 50-wingbeat validation experiment.
 VALIDATION_WINGBEATS = 50
-#: Default validation inputs: the campaign's torque basis at a fifth of roll and yaw and a quarter
-#: of pitch amplitude, so 50 open-loop wingbeats stay near hover (about 10-15 deg of excursion,
-#: docs/identification.md) instead of the campaign's 20.
-VALIDATION_AMPLITUDE = (0.006, 0.06, 0.008)
+#: Default validation inputs (issue 11, docs/identification.md): the campaign's torque basis scaled
+#: so each axis gains about the same rate per hold (0.45 rad/s: 33 x 3 x 0.0045 roll,
+#: 5.2 x 3 x 0.018 pitch, 44 x 3 x 0.0022 yaw) and 50 open-loop wingbeats stay near hover (90% of
+#: the experiments within 19 deg; the former (0.006, 0.06, 0.008) left 10% beyond 32-50 deg, where
+#: Euler kinematics and gyroscopic coupling dominate, and barely moved roll).
+VALIDATION_AMPLITUDE = (0.0045, 0.018, 0.0022)
+#: Wingbeats flown at trim before the validation inputs start: the first wingbeat's command acts
+#: on the rate after it too (delayed input), which an open-loop prediction from the first state
+#: cannot know; at trim there is nothing to miss (median roll error 8% -> 3%, issue 11).
+VALIDATION_LEAD_IN_WINGBEATS = 1
+#: Held-out validation experiments (issue 11: the error as a distribution, >= 20).
+VALIDATION_EXPERIMENTS = DEFAULT_VALIDATION_EXPERIMENTS
 #: Validation initial state: half-widths 2 deg and 0.05 rad/s (a near-hover start; larger rates
 #: drift the 50-wingbeat record out of the linear range by themselves).
 VALIDATION_INITIAL = InitialConditionConfig(angle_amplitude_rad=0.035, rate_amplitude_rad_s=0.05)
@@ -130,7 +141,8 @@ def experiment_graph(
         'schedule',
     ):
         p.pop(key, None)
-    if ex.basis == 'inputs':  # the node draws them itself: default_rng([seed, 0, block])
+    if ex.basis == 'inputs' and ex.lead_in_wingbeats == 0:
+        # the node draws them itself: default_rng([seed, 0, block])
         p.update(
             kind='random',
             distribution=ex.distribution,
@@ -250,13 +262,18 @@ def validation_plan(
     amplitude: Sequence[float] = VALIDATION_AMPLITUDE,
     wingbeats: int = VALIDATION_WINGBEATS,
     initial: InitialConditionConfig = VALIDATION_INITIAL,
+    n_experiments: int = VALIDATION_EXPERIMENTS,
+    lead_in_wingbeats: int = VALIDATION_LEAD_IN_WINGBEATS,
 ) -> PlanConfig:
-    """One fresh experiment (seeds and draw beyond the campaign's) for Fig. 8."""
+    """Fresh held-out experiments for Fig. 8: planned with ``offset = plan.n_experiments``, so
+    their seeds and initial-condition draw are disjoint from the fit's."""
     return replace(
         plan,
-        n_experiments=1,
+        n_experiments=n_experiments,
         n_wingbeats=wingbeats,
-        excitation=replace(plan.excitation, amplitude=tuple(amplitude)),
+        excitation=replace(
+            plan.excitation, amplitude=tuple(amplitude), lead_in_wingbeats=lead_in_wingbeats
+        ),
         initial=initial,
         max_angle_rad=np.inf,
     )
@@ -281,13 +298,19 @@ def _nrmse(pred: np.ndarray, meas: np.ndarray) -> dict:
 def fit_and_report(
     records: Sequence[ExperimentRecord],
     plan: PlanConfig,
-    validation: ExperimentRecord | None,
+    validation: Sequence[ExperimentRecord] | ExperimentRecord | None,
     fit: str = 'structured',
     input_lag: bool = True,
     report_dir: Path | None = None,
     identification: IdentificationConfig | None = None,
 ) -> tuple[IdentificationReport, dict, dict]:
-    """Fit the records, validate on the fresh record; returns (report, statistics, validation)."""
+    """Fit the records, validate on the held-out records; returns (report, statistics,
+    validation).
+
+    The validation is a distribution over the held-out records (mfi_control.validation): per
+    state the median, 90th percentile and worst nRMSE against truth and sensors; the figures show
+    Fig. 8 for the median experiment and the spread.
+    """
     segs = plan_segments(records, plan)
     t0 = time.perf_counter()
     report = identify(segs, plan.period_s, identification, input_lag)
@@ -300,28 +323,41 @@ def fit_and_report(
     stats['structured']['B'] = report.structured.B.tolist()
     stats['model_fit'] = fit
     stats['fit_s'] = fit_s
+    if fit == 'structured':  # standard errors and 95% intervals of every entry (issue 11)
+        stats['uncertainty'] = fit_uncertainty(
+            segs, plan.period_s, input_lag, config=identification).as_dict()
     stats['n_records'] = len(records)
     val: dict = {}
-    if validation is not None:
+    if isinstance(validation, ExperimentRecord):
+        validation = [validation]
+    if validation:
         chosen = report.structured if fit == 'structured' else report.unconstrained
-        for source in ('sensors', 'truth'):
-            if source == 'truth' and validation.truth is None:
+        dist = validation_distribution(chosen.A, chosen.B, validation)
+        val = dist.as_dict()
+        sources = {'sensors': dist.sensors, 'truth': dist.truth}
+        for source, sd in sources.items():
+            if sd is None:
                 continue
-            seg = record_segment(validation, use_truth=source == 'truth')
-            res = validate_open_loop(chosen.A, chosen.B, seg)
-            entry = res.as_dict()
             if input_lag:
-                entry['nrmse_with_input_lag_term'] = _nrmse(lag_prediction(chosen, seg), seg.y)
-            val[source] = entry
+                lag = [
+                    list(_nrmse(lag_prediction(chosen, seg), seg.y).values())
+                    for seg in sd.segments
+                ]
+                val[source]['median_with_input_lag_term'] = dict(
+                    zip(STATE_KEYS, map(float, np.median(lag, axis=0)), strict=True)
+                )
             if report_dir is not None:
                 name = (
                     'validation_fig8.png' if source == 'sensors' else 'validation_fig8_truth.png'
                 )
-                plot_validation(
-                    res, report_dir / name, title=f'{fit} LTI model vs simulation ({source})'
+                plot_validation_distribution(
+                    sd, report_dir / name, title=f'{fit} LTI model vs simulation ({source})'
                 )
         stats['validation'] = val
     return report, stats, val
+
+
+STATE_KEYS = ('roll', 'pitch', 'yaw', 'w_x', 'w_y', 'w_z')
 
 
 def run(
@@ -337,8 +373,9 @@ def run(
     fit: str = 'structured',
     input_lag: bool = True,
     validation_amplitude: Sequence[float] = VALIDATION_AMPLITUDE,
-    validation_bag: str | Path | None = None,
+    validation_bag: str | Path | Sequence[str | Path] | None = None,
     command: str = '',
+    validation_experiments: int = VALIDATION_EXPERIMENTS,
     progress: bool = True,
     identification: IdentificationConfig | None = None,
 ) -> dict:
@@ -347,11 +384,13 @@ def run(
     out = Path(out)
     report_dir = Path(report_dir) if report_dir else out.with_suffix('.report')
     report_dir.mkdir(parents=True, exist_ok=True)
-    vplan = validation_plan(plan, validation_amplitude)
+    vplan = validation_plan(plan, validation_amplitude, n_experiments=validation_experiments)
     t0 = time.monotonic()
     timings: dict = {}
     bag_list: list[str] = []
-    vrec = None
+    vrec: list[ExperimentRecord] = []
+    if isinstance(validation_bag, str | Path):
+        validation_bag = [validation_bag]
     if mode == 'campaign':
         exps = plan_experiments(plan)
         vexp = plan_experiments(vplan, offset=plan.n_experiments)
@@ -359,25 +398,25 @@ def run(
             bar = Progress(plan.n_wingbeats, 'batch wingbeats') if progress else None
             records = fly_batch(exps, noiseless, plan.frequency_hz, bar)
             timings['campaign_s'] = time.monotonic() - t0
-            (vrec,) = fly_batch(vexp, noiseless, plan.frequency_hz)
+            vrec = fly_batch(vexp, noiseless, plan.frequency_hz)
             source = 'batch'
         else:
             run_dir = Path(run_dir or ROOT / 'runs' / f'identify-{time.strftime("%Y%m%d-%H%M%S")}')
             bar = Progress(len(exps), 'graph experiments') if progress else None
             paths = fly_graph(exps, run_dir, jobs, noiseless, progress=bar)
             timings['campaign_graph_s'] = time.monotonic() - t0
-            (vpath,) = fly_graph(vexp, run_dir / 'validation', 1, noiseless)
+            vpaths = fly_graph(vexp, run_dir / 'validation', jobs, noiseless)
             t1 = time.monotonic()
             records = load_experiment_bags(paths, exps)
-            (vrec,) = load_experiment_bags([vpath], vexp)
+            vrec = load_experiment_bags(vpaths, vexp)
             timings['read_bags_s'] = time.monotonic() - t1
             bag_list = [str(p) for p in paths]
             source = 'bags (graph campaign)'
     elif mode == 'fit':
         records = load_bags(list(bags))
         bag_list = [str(b) for b in bags]
-        if validation_bag is not None:
-            (vrec,) = load_bags([validation_bag])
+        if validation_bag:
+            vrec = load_bags(list(validation_bag))
         source = 'bags'
     else:
         raise ValueError(f"mode: expected 'campaign' or 'fit', found {mode!r}")
@@ -397,7 +436,7 @@ def run(
         'initial_rate_note': 'initial rates are wingbeat means; the plant starts on the hover '
         'orbit (mfi_sim.trim.hover_rate_offset)',
         'bags': [os.path.relpath(b, ROOT) if Path(b).is_absolute() else b for b in bag_list],
-        'validation_bag': str(validation_bag) if validation_bag else None,
+        'validation_bags': [str(b) for b in validation_bag] if validation_bag else None,
     }
     model = IdentifiedModel(
         A=chosen.A,
@@ -409,6 +448,42 @@ def run(
     save_model(out, model)
     summary = {'model': str(out), 'report_dir': str(report_dir), 'source': source, **stats}
     (report_dir / 'identify.json').write_text(json.dumps(summary, indent=2, default=str))
+    return summary
+
+
+def seed_sweep(
+    seeds: Sequence[int], out_dir: str | Path, plan: PlanConfig | None = None, **kwargs
+) -> dict:
+    """Batch campaign for each seed (plan seed and excitation seed): the validation statistics
+    per seed and, per statistic and state, the median and range over the seeds."""
+    plan = plan or PlanConfig()
+    out_dir = Path(out_dir)
+    per_seed = {}
+    for seed in seeds:
+        p = replace(plan, seed=int(seed), excitation=replace(plan.excitation, seed=int(seed)))
+        s = run('campaign', out_dir / f'model_seed{seed}.yaml', p, batch=True, progress=False,
+                **kwargs)
+        per_seed[int(seed)] = {
+            src: {k: s['validation'][src][k] for k in ('median', 'p90', 'worst')}
+            for src in ('truth', 'sensors')}
+        per_seed[int(seed)]['B22'] = np.asarray(s[s['model_fit']]['B'])[3:].tolist()
+        print(f'seed {seed}: truth median', json.dumps(
+            {k: round(v, 4) for k, v in per_seed[int(seed)]['truth']['median'].items()}),
+            '| p90', json.dumps(
+            {k: round(v, 4) for k, v in per_seed[int(seed)]['truth']['p90'].items()}),
+            file=sys.stderr)
+    summary: dict = {'seeds': [int(x) for x in seeds], 'per_seed': per_seed, 'over_seeds': {}}
+    for src in ('truth', 'sensors'):
+        for stat in ('median', 'p90', 'worst'):
+            table = np.array([[per_seed[x][src][stat][k] for k in STATE_KEYS] for x in per_seed])
+            summary['over_seeds'][f'{src}.{stat}'] = {
+                k: {'median': float(np.median(table[:, j])), 'min': float(table[:, j].min()),
+                    'max': float(table[:, j].max())} for j, k in enumerate(STATE_KEYS)}
+    ok = [x for x in per_seed if all(
+        per_seed[x]['truth']['median'][k] < 0.10 and per_seed[x]['truth']['p90'][k] < 0.20
+        for k in STATE_KEYS[:3])]
+    summary['seeds_meeting_targets'] = ok
+    (out_dir / 'seeds.json').write_text(json.dumps(summary, indent=2))
     return summary
 
 
@@ -426,7 +501,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest='mode', required=True)
     d = PlanConfig()
-    for name in ('campaign', 'fit'):
+    for name in ('campaign', 'fit', 'seeds'):
         s = sub.add_parser(name)
         s.add_argument('--out', default=str(DEFAULT_MODEL), help='model YAML to write')
         s.add_argument(
@@ -474,7 +549,16 @@ def main(argv: list[str] | None = None) -> int:
             help='initial mean-rate half-width [rad/s]',
         )
         s.add_argument('--validation-amplitude', type=_floats3, default=VALIDATION_AMPLITUDE)
-        if name == 'campaign':
+        s.add_argument(
+            '--validation-experiments',
+            type=int,
+            default=VALIDATION_EXPERIMENTS,
+            help='held-out validation experiments (campaign; seeds after the fit\'s)',
+        )
+        if name == 'seeds':
+            s.add_argument('--seeds', type=lambda t: [int(x) for x in t.split(',')],
+                           required=True, help='comma-separated campaign seeds (batch path)')
+        elif name == 'campaign':
             s.add_argument('--batch', action='store_true', help='in-process batch path, no ROS')
             s.add_argument('--jobs', type=int, default=1, help='graphs flown in parallel')
             s.add_argument(
@@ -483,7 +567,9 @@ def main(argv: list[str] | None = None) -> int:
             s.add_argument('--noiseless', action='store_true', help='zero sensor noise')
         else:
             s.add_argument('bags', nargs='+', help='experiment bags')
-            s.add_argument('--validation-bag', default=None)
+            s.add_argument(
+                '--validation-bag', action='append', default=None,
+                help='held-out experiment bag (repeat for a validation distribution)')
     a = p.parse_args(argv)
     try:
         plan = PlanConfig(
@@ -502,6 +588,20 @@ def main(argv: list[str] | None = None) -> int:
             seed=a.seed,
             max_angle_rad=float(np.radians(a.max_angle_deg)),
         )
+        if a.mode == 'seeds':
+            out_dir = Path(a.report_dir or 'runs/identify-seeds')
+            summary = seed_sweep(
+                a.seeds, out_dir, plan, fit=a.fit, input_lag=not a.no_input_lag,
+                validation_amplitude=a.validation_amplitude,
+                validation_experiments=a.validation_experiments,
+                command='scripts/identify.py ' + shlex.join(argv))
+            for key, v in summary['over_seeds'].items():
+                print(f'over {len(a.seeds)} seeds, {key} nRMSE (median [min, max]):', json.dumps(
+                    {k: f'{100 * x["median"]:.1f}% [{100 * x["min"]:.1f}, {100 * x["max"]:.1f}]'
+                     for k, x in v.items()}))
+            print('seeds meeting median < 10% and p90 < 20% (truth, every angle):',
+                  f'{len(summary["seeds_meeting_targets"])}/{len(a.seeds)}')
+            return 0
         s = run(
             a.mode,
             a.out,
@@ -516,6 +616,7 @@ def main(argv: list[str] | None = None) -> int:
             input_lag=not a.no_input_lag,
             validation_amplitude=a.validation_amplitude,
             validation_bag=getattr(a, 'validation_bag', None),
+            validation_experiments=a.validation_experiments,
             command='scripts/identify.py ' + shlex.join(argv),
         )
     except RuntimeError as err:
@@ -535,11 +636,19 @@ def main(argv: list[str] | None = None) -> int:
         '| residual rms:',
         json.dumps(s['unconstrained']['residual_rms']),
     )
-    for src, v in s.get('validation', {}).items():
-        print(
-            f'validation nRMSE ({src}):',
-            json.dumps({k: round(x, 4) for k, x in v['nrmse'].items()}),
-        )
+    val = s.get('validation', {})
+    for src in ('truth', 'sensors'):
+        if src not in val:
+            continue
+        v = val[src]
+        for stat in ('median', 'p90', 'worst'):
+            print(
+                f'validation {stat} nRMSE ({src}, {v["n_experiments"]} experiments):',
+                json.dumps({k: round(x, 4) for k, x in v[stat].items()}),
+            )
+    if 'uncertainty' in s:
+        u = s['uncertainty']
+        print('B22 bootstrap standard error:\n', np.array(u['B_se_bootstrap'])[3:])
     print('timings [s]:', json.dumps(s['timings_s']))
     return 0
 

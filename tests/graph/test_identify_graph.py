@@ -80,5 +80,7 @@ def test_fit_command_on_the_bags_writes_a_loadable_model(campaign, tmp_path):
     )
     model = load_model(out)
     assert model.provenance['bags'] and model.provenance['source'] == 'bags'
-    assert set(s['validation']) == {'sensors', 'truth'}
+    assert {'sensors', 'truth'} <= set(s['validation'])
+    assert s['validation']['truth']['n_experiments'] == 1
+    assert 'uncertainty' in s
     assert (Path(s['report_dir']) / 'validation_fig8.png').stat().st_size > 0

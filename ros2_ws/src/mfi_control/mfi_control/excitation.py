@@ -92,6 +92,12 @@ class ExcitationConfig:
         One of :data:`BASES`: 'inputs' (default; amplitude per (gamma, alpha_l, alpha_r)) or
         'torque' (amplitude per (roll, pitch, yaw) direction, u = (d0, d1 + d2, d1 - d2)); the
         offset is always in inputs.
+    lead_in_wingbeats : int
+        Wingbeats flown at the trim ``offset`` before the random blocks start (>= 0, default 0).
+        A validation experiment starts with one (docs/identification.md): the command of the
+        first wingbeat still acts on the rate after it (the delayed-input effect), so an
+        open-loop prediction from the first state would miss it; flown at trim, it does not.
+        Block j then covers wingbeats lead_in + j * hold .. lead_in + (j + 1) * hold - 1.
     """
 
     distribution: str = 'uniform'
@@ -100,6 +106,7 @@ class ExcitationConfig:
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
     seed: int = 0
     basis: str = 'inputs'
+    lead_in_wingbeats: int = 0
 
     def __post_init__(self) -> None:
         if self.distribution not in DISTRIBUTIONS:
@@ -125,6 +132,12 @@ class ExcitationConfig:
             raise ControlConfigError(f'seed: expected a non-negative integer, found {self.seed!r}')
         if self.basis not in BASES:
             raise ControlConfigError(f'basis: expected one of {BASES}, found {self.basis!r}')
+        if (isinstance(self.lead_in_wingbeats, bool)
+                or int(self.lead_in_wingbeats) != self.lead_in_wingbeats
+                or self.lead_in_wingbeats < 0):
+            raise ControlConfigError(
+                f'lead_in_wingbeats: expected an integer >= 0, found {self.lead_in_wingbeats!r}')
+        object.__setattr__(self, 'lead_in_wingbeats', int(self.lead_in_wingbeats))
         object.__setattr__(self, 'amplitude', amplitude)
         object.__setattr__(self, 'offset', offset)
         object.__setattr__(self, 'hold_wingbeats', int(self.hold_wingbeats))
@@ -169,7 +182,11 @@ class RandomExcitation:
         """Kinematic command (gamma, alpha_l, alpha_r) for wingbeat k (>= 0), each in [-1, 1]."""
         if int(k) != k or k < 0:
             raise ControlConfigError(f'k: expected a non-negative wingbeat index, found {k!r}')
-        u = self._block(int(k) // self.config.hold_wingbeats)
+        lead = self.config.lead_in_wingbeats
+        if k < lead:
+            u = self._offset
+        else:
+            u = self._block((int(k) - lead) // self.config.hold_wingbeats)
         return (float(u[0]), float(u[1]), float(u[2]))
 
     def commands(self, n_wingbeats: int, start: int = 0) -> np.ndarray:
@@ -182,12 +199,14 @@ class RandomExcitation:
                 f'n_wingbeats and start must be >= 0, found {n_wingbeats} and {start}'
             )
         hold = self.config.hold_wingbeats
+        lead = self.config.lead_in_wingbeats
         k = np.arange(start, start + n_wingbeats)
-        blocks = k // hold
+        blocks = np.where(k < lead, -1, (k - lead) // hold)
         out = np.empty((n_wingbeats, _N_INPUTS))
         if n_wingbeats == 0:
             return out
-        for j in range(int(blocks[0]), int(blocks[-1]) + 1):
+        out[blocks < 0] = self._offset
+        for j in range(max(int(blocks[0]), 0), int(blocks[-1]) + 1):
             out[blocks == j] = self._block(j)
         return out
 

@@ -1,0 +1,206 @@
+"""Open-loop validation as a distribution over many held-out experiments (issue 11, item 1).
+
+One 50-wingbeat experiment per model (Fig. 8) cannot tell a good model from a lucky draw: the
+normalised error of a single open-loop prediction varies by a factor of ten from one validation
+draw to the next for the same (A, B) (docs/identification.md). :func:`validation_distribution`
+predicts every record of a validation set open loop from its first state with x(k+1) = A x(k) +
+B u(k) and reports, per state, the median, the 90th percentile and the worst nRMSE, against truth
+(the simulated wingbeat means, the paper's Fig. 8) and against the sensors (what a controller
+sees). :func:`plot_validation_distribution` draws Fig. 8 for the median experiment and the spread.
+
+Records are :class:`mfi_control.campaign.ExperimentRecord`-like (``y``, ``truth``, ``u_next()``);
+the module imports nothing from the plant.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ControlConfigError, InsufficientDataError
+from .identification import ANGLE_NRMSE_TARGET, Segment, ValidationResult, validate_open_loop
+from .model_file import STATE_NAMES
+
+__all__ = [
+    'DEFAULT_VALIDATION_EXPERIMENTS',
+    'MEDIAN_TARGET',
+    'P90_TARGET',
+    'SourceDistribution',
+    'ValidationDistribution',
+    'plot_validation_distribution',
+    'validation_distribution',
+]
+
+# Held-out validation experiments per identification (issue 11: >= 20 so a 90th percentile is
+# set by more than one draw).
+DEFAULT_VALIDATION_EXPERIMENTS = 20
+# Targets of issue 11 for every angle against truth: median below the paper's 10% Fig. 8 level
+# and 90th percentile below twice that.
+MEDIAN_TARGET = ANGLE_NRMSE_TARGET
+P90_TARGET = 2.0 * ANGLE_NRMSE_TARGET
+_N_ANGLES = 3
+_PERCENTILE = 90.0
+
+
+@dataclass(frozen=True)
+class SourceDistribution:
+    """nRMSE of every validation experiment against one reference (truth or sensors).
+
+    Attributes
+    ----------
+    nrmse : ndarray, shape (n, 6)
+        Range-normalised RMS prediction error of experiment i, state j.
+    results : list of ValidationResult
+        The per-experiment predictions (for the figures).
+    segments : list of Segment
+        What was predicted (reference signal and inputs).
+    """
+
+    nrmse: np.ndarray
+    results: list[ValidationResult]
+    segments: list[Segment]
+
+    @property
+    def median(self) -> np.ndarray:
+        """(6,) median over experiments."""
+        return np.median(self.nrmse, axis=0)
+
+    @property
+    def p90(self) -> np.ndarray:
+        """(6,) 90th percentile over experiments (linear interpolation)."""
+        return np.percentile(self.nrmse, _PERCENTILE, axis=0)
+
+    @property
+    def worst(self) -> np.ndarray:
+        """(6,) largest over experiments."""
+        return np.max(self.nrmse, axis=0)
+
+    @property
+    def median_experiment(self) -> int:
+        """Index of the experiment whose worst-angle nRMSE is the median one (Fig. 8's pick)."""
+        worst_angle = np.max(self.nrmse[:, :_N_ANGLES], axis=1)
+        order = np.argsort(worst_angle)
+        return int(order[(len(order) - 1) // 2])
+
+    @property
+    def angles_within_target(self) -> bool:
+        """Median < :data:`MEDIAN_TARGET` and 90th percentile < :data:`P90_TARGET`, every angle."""
+        return bool(
+            np.all(self.median[:_N_ANGLES] < MEDIAN_TARGET)
+            and np.all(self.p90[:_N_ANGLES] < P90_TARGET)
+        )
+
+    def as_dict(self) -> dict:
+        """JSON-safe summary (per state: median, p90, worst)."""
+
+        def named(v: np.ndarray) -> dict:
+            return {n: float(x) for n, x in zip(STATE_NAMES, v, strict=True)}
+
+        return {
+            'n_experiments': int(self.nrmse.shape[0]),
+            'median': named(self.median),
+            'p90': named(self.p90),
+            'worst': named(self.worst),
+            'median_experiment': self.median_experiment,
+            'angles_within_target': self.angles_within_target,
+            'targets': {'median': MEDIAN_TARGET, 'p90': P90_TARGET},
+        }
+
+
+@dataclass(frozen=True)
+class ValidationDistribution:
+    """Validation against truth (None when the records hold none) and against the sensors."""
+
+    truth: SourceDistribution | None
+    sensors: SourceDistribution
+    names: list[str]
+
+    def as_dict(self) -> dict:
+        """JSON-safe summary."""
+        out = {'experiments': list(self.names), 'sensors': self.sensors.as_dict()}
+        if self.truth is not None:
+            out['truth'] = self.truth.as_dict()
+        return out
+
+
+def _source(A: np.ndarray, B: np.ndarray, segments: Sequence[Segment]) -> SourceDistribution:
+    results = [validate_open_loop(A, B, s) for s in segments]
+    return SourceDistribution(
+        nrmse=np.stack([r.nrmse for r in results]), results=results, segments=list(segments)
+    )
+
+
+def validation_distribution(
+    A: np.ndarray, B: np.ndarray, records: Sequence[object]
+) -> ValidationDistribution:
+    """Open-loop prediction of every record from its first state (see the module docstring).
+
+    Parameters
+    ----------
+    A : ndarray, shape (6, 6)
+    B : ndarray, shape (6, 3)
+    records : sequence of ExperimentRecord-like
+        Held-out experiments (never fitted): ``y`` (K, 6), ``truth`` (K, 6) or None, and
+        ``u_next()`` (K, 3), u[k] driving wingbeat k -> k + 1.
+    """
+    recs = list(records)
+    if not recs:
+        raise InsufficientDataError('validation: no validation records')
+    has_truth = [getattr(r, 'truth', None) is not None for r in recs]
+    if any(has_truth) and not all(has_truth):
+        raise ControlConfigError('validation: some records hold truth and some do not')
+    names = [str(getattr(r, 'name', f'validation {i}')) for i, r in enumerate(recs)]
+    sens = [Segment(y=r.y, u=r.u_next(), name=n) for r, n in zip(recs, names, strict=True)]
+    truth = None
+    if all(has_truth):
+        segs = [Segment(y=r.truth, u=r.u_next(), name=n) for r, n in zip(recs, names, strict=True)]
+        truth = _source(A, B, segs)
+    return ValidationDistribution(truth=truth, sensors=_source(A, B, sens), names=names)
+
+
+def plot_validation_distribution(
+    dist: SourceDistribution, path: str | Path, title: str = 'LTI model vs simulation'
+) -> Path:
+    """Fig. 8 of the median experiment (top two rows) and the nRMSE spread per state (bottom)."""
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    i = dist.median_experiment
+    res = dist.results[i]
+    k = np.arange(res.measured.shape[0])
+    fig = plt.figure(figsize=(12, 9))
+    units = ('deg', 'deg', 'deg', 'deg/s', 'deg/s', 'deg/s')
+    for j in range(len(STATE_NAMES)):
+        ax = fig.add_subplot(3, 3, j + 1)
+        ax.plot(k, np.degrees(res.measured[:, j]), '-', label='simulation')
+        ax.plot(k, np.degrees(res.predicted[:, j]), '--', label='LTI model')
+        ax.set_title(f'{STATE_NAMES[j]}  (nRMSE {100 * res.nrmse[j]:.1f}%)')
+        ax.set_ylabel(units[j])
+        ax.grid(True, alpha=0.3)
+        if j == 0:
+            ax.legend(fontsize=8)
+        if j >= _N_ANGLES:
+            ax.set_xlabel('wingbeat')
+    ax = fig.add_subplot(3, 1, 3)
+    ax.boxplot([100 * dist.nrmse[:, j] for j in range(len(STATE_NAMES))], whis=(10, 90))
+    ax.set_xticks(range(1, len(STATE_NAMES) + 1), STATE_NAMES)
+    ax.axhline(100 * MEDIAN_TARGET, color='g', ls=':', label='median target')
+    ax.axhline(100 * P90_TARGET, color='r', ls=':', label='90th percentile target')
+    ax.set_ylabel('nRMSE [%] (box: quartiles, whiskers: 10-90%)')
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    fig.suptitle(
+        f'{title}: median of {dist.nrmse.shape[0]} held-out experiments (experiment {i}) '
+        'and the spread'
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
