@@ -54,7 +54,7 @@ from mfi_control.identification import (
     structure_closeness,
 )
 from mfi_control.model_file import IdentifiedModel, save_model
-from mfi_control.uncertainty import fit_uncertainty
+from mfi_control.uncertainty import fit_uncertainty, interval_agreement
 from mfi_control.validation import (
     DEFAULT_VALIDATION_EXPERIMENTS,
     plot_validation_distribution,
@@ -459,6 +459,8 @@ def seed_sweep(
     plan = plan or PlanConfig()
     out_dir = Path(out_dir)
     per_seed = {}
+    estimates: dict[str, list] = {'A': [], 'B': [], 'A_se': [], 'B_se': [], 'A_se_bootstrap': [],
+                                  'B_se_bootstrap': []}
     for seed in seeds:
         p = replace(plan, seed=int(seed), excitation=replace(plan.excitation, seed=int(seed)))
         s = run('campaign', out_dir / f'model_seed{seed}.yaml', p, batch=True, progress=False,
@@ -467,6 +469,11 @@ def seed_sweep(
             src: {k: s['validation'][src][k] for k in ('median', 'p90', 'worst')}
             for src in ('truth', 'sensors')}
         per_seed[int(seed)]['B22'] = np.asarray(s[s['model_fit']]['B'])[3:].tolist()
+        if 'uncertainty' in s:
+            estimates['A'].append(np.asarray(s['structured']['A']))
+            estimates['B'].append(np.asarray(s['structured']['B']))
+            for k in ('A_se', 'B_se', 'A_se_bootstrap', 'B_se_bootstrap'):
+                estimates[k].append(np.asarray(s['uncertainty'][k]))
         print(f'seed {seed}: truth median', json.dumps(
             {k: round(v, 4) for k, v in per_seed[int(seed)]['truth']['median'].items()}),
             '| p90', json.dumps(
@@ -483,8 +490,26 @@ def seed_sweep(
         per_seed[x]['truth']['median'][k] < 0.10 and per_seed[x]['truth']['p90'][k] < 0.20
         for k in STATE_KEYS[:3])]
     summary['seeds_meeting_targets'] = ok
+    if len(estimates['A']) >= 2:  # do the 95% intervals hold the other campaigns' estimates?
+        summary['interval_agreement'] = {
+            f'{m}.{kind}': interval_agreement(estimates[m], estimates[f'{m}_{se}'])
+            for m in ('A', 'B') for kind, se in (('ols', 'se'), ('bootstrap', 'se_bootstrap'))}
     (out_dir / 'seeds.json').write_text(json.dumps(summary, indent=2))
     return summary
+
+
+def validate_model(model_path: str | Path, plan: PlanConfig | None = None,
+                   validation_amplitude: Sequence[float] = VALIDATION_AMPLITUDE,
+                   validation_experiments: int = VALIDATION_EXPERIMENTS) -> dict:
+    """The validation distribution of a model file on the batch path: the held-out experiments
+    of ``plan`` (what a campaign with that plan would validate on)."""
+    from mfi_control.model_file import load_model
+
+    plan = plan or PlanConfig()
+    model = load_model(model_path)
+    vplan = validation_plan(plan, validation_amplitude, n_experiments=validation_experiments)
+    recs = fly_batch(plan_experiments(vplan, offset=plan.n_experiments), False, plan.frequency_hz)
+    return validation_distribution(model.A, model.B, recs).as_dict()
 
 
 def _floats3(text: str) -> tuple[float, float, float]:
@@ -501,7 +526,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest='mode', required=True)
     d = PlanConfig()
-    for name in ('campaign', 'fit', 'seeds'):
+    for name in ('campaign', 'fit', 'seeds', 'validate'):
         s = sub.add_parser(name)
         s.add_argument('--out', default=str(DEFAULT_MODEL), help='model YAML to write')
         s.add_argument(
@@ -555,6 +580,8 @@ def main(argv: list[str] | None = None) -> int:
             default=VALIDATION_EXPERIMENTS,
             help='held-out validation experiments (campaign; seeds after the fit\'s)',
         )
+        if name == 'validate':
+            s.add_argument('--model', default=str(DEFAULT_MODEL), help='model YAML to validate')
         if name == 'seeds':
             s.add_argument('--seeds', type=lambda t: [int(x) for x in t.split(',')],
                            required=True, help='comma-separated campaign seeds (batch path)')
@@ -588,6 +615,14 @@ def main(argv: list[str] | None = None) -> int:
             seed=a.seed,
             max_angle_rad=float(np.radians(a.max_angle_deg)),
         )
+        if a.mode == 'validate':
+            val = validate_model(a.model, plan, a.validation_amplitude, a.validation_experiments)
+            for src in ('truth', 'sensors'):
+                for stat in ('median', 'p90', 'worst'):
+                    print(f'validation {stat} nRMSE ({src}, {val[src]["n_experiments"]} '
+                          'experiments):',
+                          json.dumps({k: round(x, 4) for k, x in val[src][stat].items()}))
+            return 0
         if a.mode == 'seeds':
             out_dir = Path(a.report_dir or 'runs/identify-seeds')
             summary = seed_sweep(
@@ -599,6 +634,11 @@ def main(argv: list[str] | None = None) -> int:
                 print(f'over {len(a.seeds)} seeds, {key} nRMSE (median [min, max]):', json.dumps(
                     {k: f'{100 * x["median"]:.1f}% [{100 * x["min"]:.1f}, {100 * x["max"]:.1f}]'
                      for k, x in v.items()}))
+            for key, v in summary.get('interval_agreement', {}).items():
+                print(f'{key}: other campaigns inside the 95% interval',
+                      f'{100 * v["inside_other_interval"]:.1f}% (expected',
+                      f'{100 * v["expected_inside_other_interval"]:.1f}%), pooled',
+                      f'{100 * v["pooled_within_95"]:.1f}% (expected 95%)')
             print('seeds meeting median < 10% and p90 < 20% (truth, every angle):',
                   f'{len(summary["seeds_meeting_targets"])}/{len(a.seeds)}')
             return 0
