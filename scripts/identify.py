@@ -4,12 +4,17 @@
     scripts/identify.py campaign --experiments 128 --wingbeats 20 --jobs 2 --out model.yaml
     scripts/identify.py campaign --batch --experiments 128 --out model.yaml    # in-process path
     scripts/identify.py fit runs/identify-*/exp_*/bag --out model.yaml         # existing bags
+    scripts/identify.py seeds --seeds 0,11,22 --report-dir /tmp/seeds  # batch, over seeds
+    scripts/identify.py validate --model model.yaml    # a model file's validation distribution
 
 `campaign` flies N open-loop experiments THROUGH THE NODE GRAPH (mfi_bringup.campaign_graph:
 scenarios/identify.yaml, one graph per experiment on its own ROS domain, `--jobs` at a time, a bag
-each), then a fresh 50-wingbeat validation experiment (Fig. 8), then the fit. `--batch` flies the
-same plan in-process (mfi_control.experiments.fly_batch: same seeds, initial conditions, inputs).
-`fit` fits bags you have (each once). A progress bar goes to stderr. Needs `source scripts/env.sh`.
+each), then 20 held-out 50-wingbeat validation experiments (Fig. 8 as a distribution, issue 11),
+then the fit with its parameter intervals. `--batch` flies the same plan in-process
+(mfi_control.experiments.fly_batch: same seeds, initial conditions, inputs). `fit` fits bags you
+have (each once). `seeds` runs batch campaigns over seeds (validation statistics and the 95%
+intervals' containment); `validate` validates a model file on the batch path. A progress bar goes
+to stderr. Needs `source scripts/env.sh`.
 
 Writes the model YAML and, in the report folder (default <out>.report/), validation_fig8.png,
 validation_fig8_truth.png and identify.json; nothing when the fit is refused.
@@ -26,14 +31,18 @@ import numpy as np
 from mfi_bringup.campaign_graph import CampaignError, campaign_graph
 from mfi_control.cli import OneLineParser, guarded, say
 from mfi_control.excitation import ExcitationConfig, InitialConditionConfig
-from mfi_control.experiments import VALIDATION_AMPLITUDE, PlanConfig
+from mfi_control.experiments import VALIDATION_AMPLITUDE, VALIDATION_EXPERIMENTS, PlanConfig
 from mfi_control.fit_report import (
     FIT_KINDS,
     SHIPPED_MODEL,
     FitRequest,
     campaign_batch,
     fit_bags,
+    seed_sweep,
+    seeds_lines,
     summary_lines,
+    validate_model,
+    validation_lines,
 )
 
 
@@ -48,7 +57,7 @@ def parser() -> OneLineParser:
     p = OneLineParser(prog='identify', description=__doc__.splitlines()[1])
     sub = p.add_subparsers(dest='mode', required=True)
     d = PlanConfig()
-    for name in ('campaign', 'fit'):
+    for name in ('campaign', 'fit', 'seeds', 'validate'):
         s = sub.add_parser(name, prog=f'identify {name}')
         s.add_argument('--out', default=str(SHIPPED_MODEL), help='model YAML to write')
         s.add_argument('--report-dir', help='figures and JSON (default <out>.report)')
@@ -72,6 +81,13 @@ def parser() -> OneLineParser:
         s.add_argument('--rate', type=float, default=d.initial.rate_amplitude_rad_s,
                        help='initial mean-rate half-width [rad/s]')
         s.add_argument('--validation-amplitude', type=_floats3, default=VALIDATION_AMPLITUDE)
+        s.add_argument('--validation-experiments', type=int, default=VALIDATION_EXPERIMENTS,
+                       help="held-out validation experiments (seeds after the fit's)")
+        if name == 'validate':
+            s.add_argument('--model', default=str(SHIPPED_MODEL), help='model YAML to validate')
+        elif name == 'seeds':
+            s.add_argument('--seeds', type=lambda t: [int(x) for x in t.split(',')],
+                           required=True, help='comma-separated campaign seeds (batch path)')
         if name == 'campaign':
             s.add_argument('--batch', action='store_true', help='in-process batch path, no ROS')
             s.add_argument('--jobs', type=int, default=1, help='graphs flown in parallel')
@@ -79,7 +95,8 @@ def parser() -> OneLineParser:
             s.add_argument('--noiseless', action='store_true', help='zero sensor noise')
         else:
             s.add_argument('bags', nargs='+', help='experiment bags (each once)')
-            s.add_argument('--validation-bag')
+            s.add_argument('--validation-bag', action='append', default=[],
+                           help='held-out experiment bag (repeat: a validation distribution)')
     return p
 
 
@@ -102,9 +119,19 @@ def main(argv: list[str] | None = None) -> int:
         request = FitRequest(out=a.out, report_dir=a.report_dir, fit=a.fit,
                              input_lag=not a.no_input_lag,
                              validation_amplitude=a.validation_amplitude,
+                             validation_experiments=a.validation_experiments,
                              command='scripts/identify.py ' + shlex.join(argv),
                              noiseless=getattr(a, 'noiseless', False))
         plan = plan_from(a)
+        if a.mode == 'validate':
+            lines = validation_lines(validate_model(a.model, request, plan))
+        elif a.mode == 'seeds':
+            lines = seeds_lines(seed_sweep(a.seeds, a.report_dir or 'runs/identify-seeds',
+                                           request, plan))
+        if a.mode in ('validate', 'seeds'):
+            for line in lines:
+                say(line)
+            return 0
         if a.mode == 'fit':
             summary = fit_bags(a.bags, request, plan, a.validation_bag)
         elif a.batch:

@@ -38,8 +38,10 @@ def test_plan_is_pure_and_validation_is_a_fresh_ungated_experiment():
     assert a == b
     assert [e.sensor_seed for e in a] == [3, 4, 5, 6]
     assert len({e.excitation.seed for e in a}) == 4
-    (v,) = plan_experiments(validation_plan(plan), offset=plan.n_experiments)
-    assert v.index == 4 and v.n_wingbeats == 50 and v.sensor_seed == 7
+    v, *rest = plan_experiments(validation_plan(plan), offset=plan.n_experiments)
+    assert v.index == 4 and v.n_wingbeats == 50 and v.sensor_seed == 7 and len(rest) == 19
+    assert {e.sensor_seed for e in (v, *rest)}.isdisjoint(e.sensor_seed for e in a)
+    assert v.excitation.lead_in_wingbeats == 1 and v.commands(1)[0].tolist() == [0.0, 0.0, 0.0]
     assert validation_plan(plan).max_angle_rad == np.inf
     json.dumps(plan.as_dict())
 

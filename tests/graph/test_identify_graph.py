@@ -75,8 +75,10 @@ def test_fit_on_the_bags_writes_a_loadable_model_and_nothing_when_refused(campai
     with pytest.raises(InsufficientDataError, match='too few samples'):
         fit_bags(bags, FitRequest(out=out), plan)
     assert not out.exists() and not out.with_suffix('.report').exists()
-    s = fit_bags(bags, FitRequest(out=out, identification=SMALL), plan, validation_bag=bags[0])
+    s = fit_bags(bags, FitRequest(out=out, identification=SMALL), plan, validation_bags=[bags[0]])
     model = load_model(out)
     assert model.provenance['bags'] and model.provenance['source'] == 'bags'
-    assert set(s['validation']) == {'sensors', 'truth'}
+    assert {'sensors', 'truth'} <= set(s['validation'])
+    assert s['validation']['truth']['n_experiments'] == 1
+    assert 'uncertainty' in s
     assert (Path(s['report_dir']) / 'validation_fig8.png').stat().st_size > 0

@@ -22,14 +22,8 @@ import numpy as np
 import yaml
 
 from mfi_control.bag_dataset import BagDatasetError, load_bags
-from mfi_control.experiments import (
-    ExperimentRecord,
-    ExperimentSpec,
-    PlanConfig,
-    plan_experiments,
-    validation_plan,
-)
-from mfi_control.fit_report import FitRequest, fit_and_write, progress_bar
+from mfi_control.experiments import ExperimentRecord, ExperimentSpec, PlanConfig, plan_experiments
+from mfi_control.fit_report import FitRequest, fit_and_write, held_out, progress_bar
 
 from .launcher import MfiBringupError, load_config
 from .launcher import run as launch
@@ -74,11 +68,12 @@ def experiment_graph(template: dict, spec: ExperimentSpec, bag: Path,
     ex = spec.excitation
     p = {k: v for k, v in (nodes['excitation'].get('parameters') or {}).items()
          if k not in _EXCITATION_KEYS}
-    if ex.basis == 'inputs':  # the node draws them itself: default_rng([seed, 0, block])
+    if ex.basis == 'inputs' and ex.lead_in_wingbeats == 0:
+        # the node draws them itself: default_rng([seed, 0, block])
         p.update(kind='random', distribution=ex.distribution,
                  amplitude=[float(a) for a in ex.amplitude], hold_wingbeats=int(ex.hold_wingbeats),
                  offset=[float(o) for o in ex.offset], seed=int(ex.seed))
-    else:  # any other basis: the same draws, handed to the node as a schedule of changes
+    else:  # any other basis or a lead-in: the same draws, as a schedule of changes
         u = spec.commands()
         flat: list[float] = []
         for k in range(u.shape[0]):
@@ -168,25 +163,29 @@ def fly_graph(
 
 def campaign_graph(request: FitRequest, plan: PlanConfig | None = None, jobs: int = 1,
                    run_dir: str | Path | None = None, progress: bool = True) -> dict:
-    """Fly the plan and its validation experiment through the graph, read the bags, fit."""
+    """Fly the plan and its held-out validation experiments (``request.validation_experiments``,
+    the batch path's same ones) through the graph, read the bags, fit and report the same
+    validation distribution as the batch path."""
     plan = plan or PlanConfig()
     run_dir = Path(run_dir or Path('runs') / f'identify-{time.strftime("%Y%m%d-%H%M%S")}')
     exps = plan_experiments(plan)
-    vexp = plan_experiments(validation_plan(plan, request.validation_amplitude),
-                            offset=plan.n_experiments)
+    vexp = held_out(plan, request)
     t0 = time.monotonic()
     with progress_bar(len(exps), 'graph experiments', progress) as bar:
         paths = fly_graph(exps, run_dir, jobs, request.noiseless, progress=bar.update)
     timings = {'campaign_graph_s': time.monotonic() - t0}
-    (vpath,) = fly_graph(vexp, run_dir / 'validation', 1, request.noiseless)
+    with progress_bar(len(vexp), 'graph validation experiments', progress) as bar:
+        vpaths = fly_graph(vexp, run_dir / 'validation', jobs, request.noiseless,
+                           progress=bar.update)
+    timings['validation_graph_s'] = time.monotonic() - t0 - timings['campaign_graph_s']
     t1 = time.monotonic()
     try:
         records = load_experiment_bags(paths, exps)
-        (vrec,) = load_experiment_bags([vpath], vexp)
+        vrecs = load_experiment_bags(vpaths, vexp)
     except BagDatasetError as err:
         raise CampaignError(str(err)) from err
     timings['read_bags_s'] = time.monotonic() - t1
-    return fit_and_write(records, plan, vrec, request, 'bags (graph campaign)', paths, None,
+    return fit_and_write(records, plan, vrecs, request, 'bags (graph campaign)', paths, vpaths,
                          timings)
 
 
