@@ -88,10 +88,11 @@ def parser() -> OneLineParser:
         elif name == 'seeds':
             s.add_argument('--seeds', type=lambda t: [int(x) for x in t.split(',')],
                            required=True, help='comma-separated campaign seeds (batch path)')
-        if name == 'campaign':
+        elif name == 'campaign':
             s.add_argument('--batch', action='store_true', help='in-process batch path, no ROS')
             s.add_argument('--jobs', type=int, default=1, help='graphs flown in parallel')
             s.add_argument('--run-dir', help='bags go here (default runs/identify-*)')
+        if name != 'fit':
             s.add_argument('--noiseless', action='store_true', help='zero sensor noise')
         else:
             s.add_argument('bags', nargs='+', help='experiment bags (each once)')
@@ -128,17 +129,13 @@ def main(argv: list[str] | None = None) -> int:
         elif a.mode == 'seeds':
             lines = seeds_lines(seed_sweep(a.seeds, a.report_dir or 'runs/identify-seeds',
                                            request, plan))
-        if a.mode in ('validate', 'seeds'):
-            for line in lines:
-                say(line)
-            return 0
-        if a.mode == 'fit':
-            summary = fit_bags(a.bags, request, plan, a.validation_bag)
+        elif a.mode == 'fit':
+            lines = summary_lines(fit_bags(a.bags, request, plan, a.validation_bag))
         elif a.batch:
-            summary = campaign_batch(request, plan)
+            lines = summary_lines(campaign_batch(request, plan))
         else:
-            summary = campaign_graph(request, plan, a.jobs, a.run_dir)
-        for line in summary_lines(summary):
+            lines = summary_lines(campaign_graph(request, plan, a.jobs, a.run_dir))
+        for line in lines:
             say(line)
         return 0
 
