@@ -17,6 +17,7 @@ import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -263,9 +264,17 @@ def seed_sweep(seeds: Sequence[int], out_dir: str | Path, request: FitRequest,
             v['truth']['median'][k] is not None and v['truth']['median'][k] < MEDIAN_TARGET
             and v['truth']['p90'][k] is not None and v['truth']['p90'][k] < P90_TARGET
             for k in STATE_NAMES[:3])]
+    # Experiment i of a campaign with seed s uses seeds s + i (inputs, sensors), its held-out
+    # experiments s + n .. s + n + n_val - 1: campaigns are independent only when these ranges
+    # are disjoint (seeds 101 and 102 share 127 of 128 experiments).
+    span = plan.n_experiments + request.validation_experiments
+    ordered = sorted(int(s) for s in seeds)
+    summary['seed_span'] = span
+    summary['campaigns_share_seeds'] = any(b - a < span for a, b in pairwise(ordered))
     if len(est['A']) >= 2:  # do the 95% intervals hold the other campaigns' estimates?
+        fitted = {m: np.all(np.array(est[f'{m}_se']) > 0, axis=0) for m in ('A', 'B')}
         summary['interval_agreement'] = {
-            f'{m}.{kind}': interval_agreement(est[m], est[f'{m}_{se}'])
+            f'{m}.{kind}': interval_agreement(est[m], est[f'{m}_{se}'], mask=fitted[m])
             for m in ('A', 'B') for kind, se in (('ols', 'se'), ('bootstrap', 'se_bootstrap'))}
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / 'seeds.json').write_text(json.dumps(summary, indent=2))
@@ -293,6 +302,10 @@ def seeds_lines(summary: dict) -> list[str]:
     lines = [f'over {n} seeds, {key} nRMSE (median [min, max]): ' + json.dumps(
         {k: f'{100 * x["median"]:.1f}% [{100 * x["min"]:.1f}, {100 * x["max"]:.1f}]'
          for k, x in v.items()}) for key, v in summary['over_seeds'].items()]
+    if summary['campaigns_share_seeds']:
+        lines.append(f'NOTE: seeds closer than {summary["seed_span"]} share experiments: the '
+                     'campaigns are not independent (use seeds that far apart for the check of '
+                     'the intervals)')
     for key, v in summary.get('interval_agreement', {}).items():
         lines.append(f'{key}: other campaigns inside the 95% interval '
                      f'{100 * v["inside_other_interval"]:.1f}% (expected '
