@@ -237,3 +237,63 @@ class PlantConfig:
     kinematics: KinematicsParams = field(default_factory=KinematicsParams)
     aero: AeroParams = field(default_factory=AeroParams)
     numerics: NumericsParams = field(default_factory=NumericsParams)
+
+
+_SECTIONS = {'body': BodyParams, 'thorax': ThoraxParams, 'kinematics': KinematicsParams,
+             'aero': AeroParams, 'numerics': NumericsParams}
+
+
+def _as_tuples(value: object) -> object:
+    """Lists (YAML, JSON) to the nested tuples of the frozen dataclasses."""
+    if isinstance(value, list | tuple):
+        return tuple(_as_tuples(v) for v in value)
+    return value
+
+
+def plant_config_from_mapping(data: dict, base: PlantConfig | None = None) -> PlantConfig:
+    """A PlantConfig with the entries of ``data`` ({section: {field: value}}, sections of
+    :class:`PlantConfig`) replacing those of ``base`` (default: the defaults).
+
+    An unknown section or field raises PlantConfigError naming it and what is allowed (nothing is
+    silently ignored); values are validated as the dataclasses validate them.
+    """
+    from dataclasses import fields, replace
+
+    base = base if base is not None else PlantConfig()
+    if not isinstance(data, dict):
+        raise PlantConfigError(f'plant config: expected a mapping of sections, got {data!r}')
+    out = {}
+    for name, entries in data.items():
+        if name not in _SECTIONS:
+            raise PlantConfigError(
+                f'plant config: unknown section {name!r}; allowed: {sorted(_SECTIONS)}')
+        allowed = {f.name for f in fields(_SECTIONS[name])}
+        if not isinstance(entries, dict) or not set(entries) <= allowed:
+            bad = entries if not isinstance(entries, dict) else sorted(set(entries) - allowed)
+            raise PlantConfigError(
+                f'plant config: {name}: unknown field(s) {bad}; allowed: {sorted(allowed)}')
+        out[name] = replace(getattr(base, name), **{k: _as_tuples(v) for k, v in entries.items()})
+    return replace(base, **out)
+
+
+def plant_config_as_mapping(config: PlantConfig) -> dict:
+    """YAML-safe {section: {field: value}} of a PlantConfig (the inverse of
+    :func:`plant_config_from_mapping`)."""
+    from dataclasses import asdict
+
+    def lists(v: object) -> object:
+        return [lists(x) for x in v] if isinstance(v, list | tuple) else v
+
+    return {k: {f: lists(v) for f, v in sec.items()} for k, sec in asdict(config).items()}
+
+
+def load_plant_config(path: str | Path) -> PlantConfig:
+    """The PlantConfig of a YAML file of overrides (see :func:`plant_config_from_mapping`)."""
+    import yaml
+
+    p = Path(path)
+    try:
+        data = yaml.safe_load(p.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise PlantConfigError(f'plant config {p}: cannot read it ({err})') from err
+    return plant_config_from_mapping(data or {})

@@ -29,6 +29,7 @@ import contextlib
 import copy
 import hashlib
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -240,9 +241,9 @@ def wingbeat_kernel(
     R : (N, 3, 3) body-to-fixed rotation; W : (N, 3) body rate [rad/s];
     X : (N, 2, 4) thorax state per wing (phi, varphi [rad], phi', varphi' [rad/ms]).
     cmd : (N, 4) (gamma, alpha_l, alpha_r, frequency [Hz]).
-    basis : (2 n + 1, 5) phase basis at the half steps; TH thorax constants; EQ11 the Eq. 11 map
-    (4, 2, 3, 2, 5) of :func:`mfi_sim.kinematics.motion_tensor`; AC aero constants; hinge (2, 3)
-    [m]; J, Jinv (3, 3).
+    basis : (2 n + 1, 5) phase basis at the half steps; TH (N, 25) thorax constants per insect;
+    EQ11 the Eq. 11 map (4, 2, 3, 2, 5) of :func:`mfi_sim.kinematics.motion_tensor`; AC (N, .)
+    aero constants per insect; hinge (N, 2, 3) [m]; J, Jinv (N, 3, 3).
     record : if False the per-sample outputs are not written (they may be 1-sample dummies).
     R_out (N, n, 3, 3), W_out (N, n, 3), U_out (N, n, 2, 2) [uNm], Q_out (N, n, 2, 2) [rad],
     tau_out (N, n, 3) [N m], F_out (N, n, 3) [N] : samples after each fine step.
@@ -254,7 +255,7 @@ def wingbeat_kernel(
     """
     N = R.shape[0]
     n = (basis.shape[0] - 1) // 2
-    umax = TH[_TH_UMAX]
+    TH_all, AC_all, hinge_all, J_all, Jinv_all = TH, AC, hinge, J, Jinv
     G = np.empty((2, 2, 5))
     P = np.empty((4, 10))
     xs = np.empty((2, 4))
@@ -270,6 +271,9 @@ def wingbeat_kernel(
     wk = np.empty(3)
     u_prev = np.empty((2, 2))
     for k in range(N):
+        TH, AC, hinge = TH_all[k], AC_all[k], hinge_all[k]  # this insect's constants
+        J, Jinv = J_all[k], Jinv_all[k]
+        umax = TH[_TH_UMAX]
         f = cmd[k, 3]
         om = TWO_PI * f / MS_PER_S  # rad/ms
         h_ms = MS_PER_S / (f * n)
@@ -501,16 +505,31 @@ def _check_rotation(name: str, R: NDArray) -> None:
         )
 
 
+def _thorax_constants(c: PlantConfig) -> NDArray[np.float64]:
+    """The kernel's TH vector of one configuration (M0, B0, K0, T0, T0^-1, M0^-1, limit)."""
+    M = np.array(c.thorax.M0_mg_mm2)
+    T = np.array(c.thorax.T0)
+    return np.concatenate([
+        M.ravel(), np.array(c.thorax.B0_mg_mm2_ms).ravel(), np.array(c.thorax.K0_uNm_rad).ravel(),
+        T.ravel(), np.linalg.inv(T).ravel(), np.linalg.inv(M).ravel(),
+        [c.thorax.input_limit_uNm]])
+
+
 class BatchPlant:
-    """N insects with the same configuration, stepped together by one kernel call per wingbeat.
+    """N insects stepped together by one kernel call per wingbeat.
 
     Parameters
     ----------
     config : PlantConfig
+        Every insect's configuration, unless ``insect_configs`` is given.
     n_insects : int, >= 1
+    insect_configs : sequence of N PlantConfig, optional
+        One per insect (body, thorax, aero may differ: a robustness batch); the kinematics and
+        numerics must be those of ``config`` (one phase basis and Eq. 11 map for all).
     """
 
-    def __init__(self, config: PlantConfig | None = None, n_insects: int = 1) -> None:
+    def __init__(self, config: PlantConfig | None = None, n_insects: int = 1,
+                 insect_configs: Sequence[PlantConfig] | None = None) -> None:
         if isinstance(n_insects, bool) or not isinstance(n_insects, int | np.integer):
             raise PlantConfigError(f'n_insects must be an integer >= 1, got {n_insects!r}')
         if n_insects < 1:
@@ -524,27 +543,26 @@ class BatchPlant:
         self.steps_per_wingbeat = c.numerics.steps_per_wingbeat
         n = self.steps_per_wingbeat
         self._basis = np.ascontiguousarray(g_basis(np.arange(2 * n + 1) * (np.pi / n)))
-        M = np.array(c.thorax.M0_mg_mm2)
-        T = np.array(c.thorax.T0)
-        self._TH = np.concatenate(
-            [
-                M.ravel(),
-                np.array(c.thorax.B0_mg_mm2_ms).ravel(),
-                np.array(c.thorax.K0_uNm_rad).ravel(),
-                T.ravel(),
-                np.linalg.inv(T).ravel(),
-                np.linalg.inv(M).ravel(),
-                [c.thorax.input_limit_uNm],
-            ]
-        )
+        N = self.n_insects
+        configs = [c] * N if insect_configs is None else list(insect_configs)
+        if len(configs) != N or not all(isinstance(x, PlantConfig) for x in configs):
+            raise PlantConfigError(
+                f'insect_configs: expected {N} PlantConfig (one per insect), got {len(configs)}')
+        for x in configs:
+            for part in ('kinematics', 'numerics'):
+                if getattr(x, part) != getattr(c, part):
+                    raise PlantConfigError(
+                        f'insect_configs: every insect needs the {part} of config (one phase '
+                        f'basis and Eq. 11 map per batch), got {getattr(x, part)}')
+        self.insect_configs = tuple(configs)
+        self._TH = np.stack([_thorax_constants(x) for x in configs])
         k = c.kinematics
         self._EQ11 = np.array(motion_tensor(k.stroke_amplitude_rad, k.rotation_amplitude_rad))
-        self._AC = _aero.planform_constants(c.aero)
-        h = np.array(c.body.hinge_left_m, dtype=float)
-        self._hinge = np.array([h, h * np.array([1.0, -1.0, 1.0])])
-        self._J = np.array(c.body.inertia_kg_m2, dtype=float)
+        self._AC = np.stack([_aero.planform_constants(x.aero) for x in configs])
+        h = np.array([x.body.hinge_left_m for x in configs], dtype=float)
+        self._hinge = np.stack([h, h * np.array([1.0, -1.0, 1.0])], axis=1)
+        self._J = np.array([x.body.inertia_kg_m2 for x in configs], dtype=float)
         self._Jinv = np.linalg.inv(self._J)
-        N = self.n_insects
         self._R = np.zeros((N, 3, 3))
         self._W = np.zeros((N, 3))
         self._X = np.zeros((N, 2, 4))

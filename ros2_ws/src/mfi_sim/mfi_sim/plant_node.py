@@ -20,6 +20,8 @@ yield command 0. See docs/interfaces.md for the whole contract.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import rclpy
 from geometry_msgs.msg import PoseStamped, TwistStamped
@@ -49,8 +51,9 @@ from mfi_msgs.msg import (
     TruthState,
 )
 from mfi_msgs.srv import ResetPlant
+from mfi_sim.errors import PlantConfigError
 from mfi_sim.kinematics import desired_angles, g_basis
-from mfi_sim.params import NumericsParams, PlantConfig
+from mfi_sim.params import NumericsParams, PlantConfig, load_plant_config
 from mfi_sim.plant import Plant
 from mfi_sim.trim import hover_rate_offset
 
@@ -166,7 +169,15 @@ class PlantNode(Node):
         )
         self.publish_thorax = declare(self, 'publish_thorax', True, 'Publish ThoraxWingbeat.')
 
-        self.plant = Plant(PlantConfig(numerics=NumericsParams(steps_per_wingbeat=steps)))
+        config_file = declare(
+            self, 'plant_config', '',
+            'YAML file of PlantConfig overrides ({section: {field: value}}, e.g. a perturbed '
+            'plant of scripts/robustness.py); empty: the defaults.')
+        try:
+            base = load_plant_config(config_file) if config_file else PlantConfig()
+        except PlantConfigError as err:
+            raise ParameterError(f"parameter 'plant_config': {err}") from err
+        self.plant = Plant(replace(base, numerics=NumericsParams(steps_per_wingbeat=steps)))
         # Load (or compile) the numba kernel now, not in the first wingbeat: one throwaway step.
         Plant(self.plant.config).step_wingbeat(command.KinematicCommand())
         # Eq. 11 targets at the sample phases 2 pi (i + 1) / n: the (cos, sin, g) basis is the
