@@ -89,3 +89,25 @@ def test_printing_survives_a_reader_that_has_gone(tmp_path):
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=120) == 0 and 'Error' not in err, err
     assert done.read_text() == 'ok'
+
+
+def test_identify_validate_and_seeds_bad_input_is_one_line(tmp_path):
+    one_line_error(run('identify.py', 'validate', '--model', 'nope.yaml', cwd=tmp_path),
+                   'nope.yaml')
+    one_line_error(run('identify.py', 'seeds', '--seeds', '1,x', cwd=tmp_path), '--seeds')
+    one_line_error(run('identify.py', 'validate', '--validation-experiments', '0',
+                       cwd=tmp_path), 'validation_experiments', '>= 1')
+
+
+def test_robustness_bad_input_is_one_line_and_nothing_is_written(tmp_path):
+    one_line_error(run('robustness.py', '--plants', '0', '--out', tmp_path / 'o', cwd=tmp_path),
+                   '--plants', '>= 1')
+    one_line_error(run('robustness.py', '--com-offset-mm', '5', '--out', tmp_path / 'o',
+                       cwd=tmp_path), 'com_offset_m')
+    scenario = yaml.safe_load((ROOT / 'scenarios' / 'yaw_90.yaml').read_text())
+    scenario['nodes']['controller']['parameters']['q_diag'] = [1, 1, 1, 1, 1, 1]
+    path = tmp_path / 'custom.yaml'
+    path.write_text(yaml.safe_dump(scenario))
+    one_line_error(run('robustness.py', path, '--out', tmp_path / 'o', cwd=tmp_path),
+                   'custom.yaml', "['q_diag']", 'large_angle')
+    assert not (tmp_path / 'o').exists()

@@ -390,10 +390,10 @@ def campaign(maneuver_paths: Sequence[str | Path], seeds: Sequence[int],
     robustness.md and, per maneuver, the worst case's re-fly files (worst/<maneuver>/)."""
     from .fit_report import progress_bar
 
+    nominal = load_model(nominal_path)
+    maneuvers = [Maneuver.from_scenario(p) for p in maneuver_paths]  # all checked first
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    nominal = load_model(nominal_path)
-    maneuvers = [Maneuver.from_scenario(p) for p in maneuver_paths]
     result: dict = {'command': command, 'nominal_model': str(nominal_path),
                     'seeds': [int(s) for s in seeds], 'ranges': asdict(ranges or
                                                                       PerturbationRanges()),
