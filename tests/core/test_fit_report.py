@@ -44,15 +44,23 @@ def test_batch_campaign_identifies_the_plants_torque_map_and_writes_the_report(t
     report = out.with_suffix('.report')
     on_disk = strict_json((report / 'identify.json').read_text())
     assert on_disk['model_fit'] == summary['model_fit'] == 'structured'
-    assert set(on_disk['validation']) == {'sensors', 'truth'}
-    for entry in on_disk['validation'].values():  # Fig. 8 of a fresh 50-wingbeat experiment
-        assert entry['n_wingbeats'] == 50 and not entry['nrmse_undefined']
-        assert set(entry['nrmse_with_input_lag_term']) == set(entry['nrmse'])
+    val = on_disk['validation']
+    assert len(val['experiments']) == 20 and {'sensors', 'truth'} <= set(val)
+    for src in ('sensors', 'truth'):  # Fig. 8 over 20 held-out 50-wingbeat experiments
+        entry = val[src]
+        assert entry['n_experiments'] == 20 and entry['n_wingbeats'] == 50
+        assert not entry['nrmse_undefined']
+        for k in entry['median']:
+            assert 0 < entry['median'][k] <= entry['p90'][k] <= entry['worst'][k]
+        assert set(entry['median_with_input_lag_term']) == set(entry['median'])
+    unc = on_disk['uncertainty']  # the structure fixes the angle rows: standard error 0
+    assert np.all(np.array(unc['A_se'])[:3] == 0) and np.all(np.array(unc['B_se'])[3:] > 0)
     for png in ('validation_fig8.png', 'validation_fig8_truth.png'):
         assert (report / png).stat().st_size > 0
     assert model.provenance['source'] == 'batch' and model.provenance['noiseless_sensors']
     text = '\n'.join(summary_lines(summary))
-    assert 'model (structured fit, from batch) written to' in text and 'nRMSE (truth)' in text
+    assert 'model (structured fit, from batch) written to' in text
+    assert 'validation median nRMSE (truth, 20 experiments)' in text
 
 
 def _bags(tmp_path, n: int, drift_deg: float = 0.0, excite: bool = True) -> list:

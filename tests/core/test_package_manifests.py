@@ -24,8 +24,9 @@ ROSDEP_KEYS = {
 #: Dependencies that are not Python imports: the tools and node packages a package runs.
 TOOLS = {'mfi_bringup': {'iproute2',  # `ip netns exec` for runs across hosts
                          'mfi_sim', 'mfi_sensors', 'mfi_control'}}  # its scenarios' nodes
-#: The modules of mfi_control that fly the plant itself (the batch campaign and closed loop).
-CONTROL_USES_PLANT = {'experiments.py', 'closed_loop.py'}
+#: The modules of mfi_control that fly the plant itself (batch campaign, closed loop, perturbed
+#: plants of the robustness Monte Carlo).
+CONTROL_USES_PLANT = {'experiments.py', 'closed_loop.py', 'robustness.py'}
 
 
 def _imports(pkg: str) -> set[str]:

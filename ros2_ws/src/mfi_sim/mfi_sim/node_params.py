@@ -48,4 +48,7 @@ PLANT_PARAMS = (
               'End the run if the graph is not ready by then [s, wall].', low=0.1, high=3600.0),
     ParamSpec('publish_truth', True, 'Publish TruthState, pose and twist.'),
     ParamSpec('publish_thorax', True, 'Publish ThoraxWingbeat.'),
+    ParamSpec('plant_config', '',
+              'YAML file of PlantConfig overrides ({section: {field: value}}, e.g. a perturbed '
+              'plant of scripts/robustness.py); empty: the defaults.'),
 )
