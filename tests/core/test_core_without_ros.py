@@ -15,7 +15,7 @@ pytestmark = pytest.mark.core
 SRC = Path(__file__).resolve().parents[2] / 'ros2_ws' / 'src'
 PACKAGES = ('mfi_common', 'mfi_sim', 'mfi_sensors', 'mfi_control', 'mfi_bringup')
 #: Modules that are ROS by design: the nodes, their shared glue, and the ROS helper package.
-ROS_MODULES = ('command_source', 'sensor_sync', 'compose')
+ROS_MODULES = ('command_source', 'sensor_sync', 'compose', 'sensor_watch')
 BLOCKED = ('rclpy', 'rosidl_runtime_py', 'mfi_msgs', 'std_msgs', 'geometry_msgs',
            'builtin_interfaces', 'rosgraph_msgs', 'rcl_interfaces', 'ament_index_python')
 

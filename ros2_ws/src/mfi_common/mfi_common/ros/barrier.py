@@ -100,11 +100,17 @@ class ReadyReporter:
 
 
 class ReadyBarrier:
-    """Waits for the nodes named in `required` to report ready (names with or without '/')."""
+    """Waits for the nodes named in `required` to report ready (names with or without '/') and
+    for the waiting node's own `publishers`, given as (publisher, minimum): each must match what
+    the graph will have on its topic (`expected_subscribers`), and at least `minimum`."""
 
-    def __init__(self, node: Node, required: Iterable[str]) -> None:
+    def __init__(self, node: Node, required: Iterable[str],
+                 publishers: Iterable[tuple[object, int]] = ()) -> None:
         self.required = {('/' + n.lstrip('/')) for n in required if n}
         self.seen: dict[str, bool] = {}
+        self._node = node
+        self._pubs = list(publishers)
+        self._expected = declare_expected_subscribers(node) if self._pubs else {}
         self._sub = node.create_subscription(Heartbeat, topics.READY, self._on_ready,
                                              qos.READY_QOS)
 
@@ -112,7 +118,12 @@ class ReadyBarrier:
         self.seen[msg.node_name] = bool(msg.ready)
 
     def missing(self) -> list[str]:
-        return sorted(n for n in self.required if not self.seen.get(n, False))
+        """The nodes not ready yet, then the own publishers not matched yet."""
+        nodes = sorted(n for n in self.required if not self.seen.get(n, False))
+        return nodes + [
+            f'{p.topic_name} ({have}/{need} subscriptions)' for p, minimum in self._pubs
+            if (have := p.get_subscription_count())
+            < (need := subscribers_needed(self._node, p, self._expected, minimum))]
 
     @property
     def passed(self) -> bool:
