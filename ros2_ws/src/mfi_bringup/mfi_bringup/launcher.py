@@ -53,6 +53,9 @@ STOP_GRACE_S = (10.0, 5.0)
 POLL_S = 0.1
 #: Fast DDS profile for runs across hosts: UDPv4 only (no shared memory between namespaces).
 UDP_ONLY_PROFILE = Path(__file__).with_name('data') / 'fastdds_udp_only.xml'
+#: ... and on one host: shared memory whose port watchdog tolerates a stalled node for 10 s (the
+#: default, 1 s, drops what was queued for a node stopped that long; see the file).
+LOCAL_PROFILE = Path(__file__).with_name('data') / 'fastdds_local.xml'
 RECORDER = 'recorder'
 
 #: The recorder the launcher adds to every recorded run.
@@ -294,11 +297,13 @@ def _commands(config: dict[str, Any], params_file: Path, bag: Path | None) -> di
 
 
 def _host_env(config: dict[str, Any], env: dict[str, str]) -> dict[str, str]:
-    """Across hosts: discovery over the hosts' network (unicast to every host address) and the
-    UDP transport only, so nothing crosses through shared memory."""
+    """On one host: discovery on localhost and LOCAL_PROFILE (unless the caller names a Fast DDS
+    profile). Across hosts: discovery over the hosts' network (unicast to every host address) and
+    the UDP transport only, so nothing crosses through shared memory."""
     hosts = _hosts(config)
     if not hosts:
         env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        env.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE', str(LOCAL_PROFILE))
         return env
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SUBNET'
     env['ROS_STATIC_PEERS'] = ';'.join(str(h['address']) for h in hosts.values())
