@@ -8,9 +8,8 @@ import math
 from mfi_common.param_spec import ParamSpec
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_sim.params import NumericsParams
+from mfi_sim.stepping import MODES  # the time modes of the plant
 
-#: Time modes of the plant (plant_node's docstring).
-MODES = ('lockstep', 'paced')
 #: Default bound on the start-up barrier [s, wall]: long enough to start the other nodes by hand
 #: in other shells (`ros2 run ...`); the launcher's graphs are ready within seconds.
 STARTUP_TIMEOUT_S = 300.0
