@@ -27,10 +27,9 @@ pytestmark = pytest.mark.graph
 TIMEOUT_S = 2.0
 #: Long enough that every stall starts and ends within the flight.
 WINGBEATS = 1000
-#: The flight is under way once the bag holds this much [bytes]: some 50 wingbeats.
-FLYING_BAG_BYTES = 1_000_000
-#: ... and the stall starts this long after that [s].
-START_RANGE_S = (0.0, 0.3)
+#: The stall starts this long after wingbeat 0 [s]: within the flight (at 1000 wingbeats/s, the
+#: graph's speed on an idle machine, by wingbeat 500; it pauses the flight).
+START_RANGE_S = (0.05, 0.5)
 #: (node, stall as a share of the timeout, tries).
 SHORT_STALLS = [('excitation', 0.5, 3), ('excitation', 0.8, 6), ('halteres', 0.8, 2)]
 LONG_STALLS = [('excitation', 1.2, 2), ('halteres', 1.2, 1)]
@@ -52,12 +51,12 @@ def unstalled(tmp_path_factory) -> dict:
 
 
 class Stall:
-    """A monitor for the launcher: once the flight is under way (the bag has grown), wait
-    `start_s`, then SIGSTOP `node` and SIGCONT it `stall_s` later (from a timer thread, so that
-    the launcher's stop sequence, if the plant gives up first, reaches a running process)."""
+    """A monitor for the launcher: once the plant has flown wingbeat 0, wait `start_s`, then
+    SIGSTOP `node` and SIGCONT it `stall_s` later (from a timer thread, so that the launcher's
+    stop sequence, if the plant gives up first, reaches a running process)."""
 
     def __init__(self, run_dir: Path, node: str, start_s: float, stall_s: float) -> None:
-        self.bag = run_dir / 'bag'
+        self.log = run_dir / 'logs' / 'plant.log'
         self.node, self.start_s, self.stall_s = node, start_s, stall_s
         self.flying_at: float | None = None
         self.stopped_at: float | None = None
@@ -67,8 +66,7 @@ class Stall:
     def __call__(self, procs) -> None:
         now = time.monotonic()
         if self.flying_at is None:
-            if self.bag.is_dir() and sum(
-                    f.stat().st_size for f in self.bag.iterdir()) >= FLYING_BAG_BYTES:
+            if self.log.exists() and 'command 0 answered the hold' in self.log.read_text():
                 self.flying_at = now
         elif self.stopped_at is None and now - self.flying_at >= self.start_s:
             pid = procs[self.node].pid

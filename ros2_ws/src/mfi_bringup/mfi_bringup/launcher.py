@@ -54,7 +54,8 @@ POLL_S = 0.1
 #: Fast DDS profile for runs across hosts: UDPv4 only (no shared memory between namespaces).
 UDP_ONLY_PROFILE = Path(__file__).with_name('data') / 'fastdds_udp_only.xml'
 #: ... and on one host: shared memory whose port watchdog tolerates a stalled node for 10 s (the
-#: default, 1 s, drops what was queued for a node stopped that long; see the file).
+#: default, 1 s, drops what was queued for a node stopped that long) and reliable writers that
+#: send what was lost again within 100 ms (the default: up to 3 s); see the file.
 LOCAL_PROFILE = Path(__file__).with_name('data') / 'fastdds_local.xml'
 RECORDER = 'recorder'
 

@@ -253,6 +253,8 @@ class PlantNode(Node):
         t_s = self._samples(k, cmd.frequency_hz, start_s, wb.R, wb.omega_rad_s,
                             wb.mean_euler_rad, wb.mean_omega_rad_s)
         self.stepper.published(k, self._now())
+        if k == 0:
+            self.get_logger().info('flying: command 0 answered the hold (the loop is closed)')
         if self.publish_thorax:
             self.thorax_pub.publish(conv.thorax_msg(
                 k, self.end_ns, t_s, wb.thorax_input_uNm, wb.wing_angle_rad, self._desired(cmd)))

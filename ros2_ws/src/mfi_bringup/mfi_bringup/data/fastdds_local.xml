@@ -1,11 +1,15 @@
 <?xml version="1.0" encoding="UTF-8" ?>
-<!-- Runs on one host (mfi_bringup.launcher): shared memory with a patient port watchdog. Fast DDS's
-     default healthy_check_timeout_ms, 1000, lets the other processes declare the ports of a node
-     stopped for a second or two (SIGSTOP, a stall) dead: what was queued for it is dropped, its
-     ports are made anew, and it misses messages for seconds after it resumes (issue 14). 10 s is
-     twice the plant's default liveness timeout (5 s): a stall the plant tolerates loses nothing.
-     With ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, rmw_fastrtps (Jazzy) appends its own shared-
-     memory and UDPv4 (discovery) transports after this one; the ports keep this one's setting.
+<!-- Runs on one host (mfi_bringup.launcher); why (issue 14): a node that stops for a while
+     (SIGSTOP, a stall) must get what was sent to it once it resumes.
+     1. Shared memory with a patient port watchdog. With Fast DDS's default healthy_check_timeout_ms,
+        1000, the other processes declare the ports of a node silent for a second or two dead:
+        what was queued for it is dropped and its ports are made anew. 10 s is twice the plant's
+        default liveness timeout (5 s). With ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, rmw_fastrtps
+        (Jazzy) appends its own shared-memory and UDPv4 (discovery) transports after this one; the
+        ports keep this one's setting.
+     2. Reliable writers announce what they hold (HEARTBEAT) every 100 ms, not every 3 s: a message
+        lost anyway (seen: writers to a node stopped at an unlucky moment block for a second on
+        its port, then drop) is sent again within about 100 ms of the resume, not up to 3 s later.
      A node started by hand gets the same with FASTRTPS_DEFAULT_PROFILES_FILE=<this file>. -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
@@ -15,6 +19,11 @@
       <healthy_check_timeout_ms>10000</healthy_check_timeout_ms>
     </transport_descriptor>
   </transport_descriptors>
+  <data_writer profile_name="local_writer" is_default_profile="true">
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+    </times>
+  </data_writer>
   <participant profile_name="local_participant" is_default_profile="true">
     <rtps>
       <userTransports>
