@@ -27,14 +27,19 @@ pytestmark = pytest.mark.graph
 TIMEOUT_S = 2.0
 #: Long enough that every stall starts and ends within the flight.
 WINGBEATS = 1000
-#: The flight is under way once the bag holds this much [bytes]: some 50 wingbeats.
-FLYING_BAG_BYTES = 1_000_000
-#: ... and the stall starts this long after that [s].
-START_RANGE_S = (0.0, 0.3)
+#: The stall starts this long after wingbeat 0 [s]: within the flight (at 1000 wingbeats/s, the
+#: graph's speed on an idle machine, by wingbeat 500; it pauses the flight).
+START_RANGE_S = (0.05, 0.5)
 #: (node, stall as a share of the timeout, tries).
 SHORT_STALLS = [('excitation', 0.5, 3), ('excitation', 0.8, 6), ('halteres', 0.8, 2)]
 LONG_STALLS = [('excitation', 1.2, 2), ('halteres', 1.2, 1)]
 SILENT_TOPIC = {'excitation': 'mfi/command', 'halteres': 'mfi/sensors/halteres'}
+#: The other error a stall of the excitation can give: stopped at an unlucky moment (inside its
+#: shared-memory port's critical section), it blocks the sensors' writes to it (a second each,
+#: then the send is given up and left to the reliable protocol), so the sensors do not answer
+#: the plant's repeats either: they are the silent topics the plant sees.
+SENSORS_BLOCKED = ('silent topic(s): mfi/sensors/ocelli, mfi/sensors/compass, '
+                   'mfi/sensors/halteres (published by /compass, /halteres, /ocelli)')
 #: Streams whose publishers keep only the latest messages (qos.CLOCK_QOS, qos.VIEW_QOS): one can
 #: be overwritten before it is sent, in any run, so a recording of them may have gaps.
 KEEP_LAST = ('/clock', '/mfi/truth/pose', '/mfi/truth/twist')
@@ -52,12 +57,12 @@ def unstalled(tmp_path_factory) -> dict:
 
 
 class Stall:
-    """A monitor for the launcher: once the flight is under way (the bag has grown), wait
-    `start_s`, then SIGSTOP `node` and SIGCONT it `stall_s` later (from a timer thread, so that
-    the launcher's stop sequence, if the plant gives up first, reaches a running process)."""
+    """A monitor for the launcher: once the plant has flown wingbeat 0, wait `start_s`, then
+    SIGSTOP `node` and SIGCONT it `stall_s` later (from a timer thread, so that the launcher's
+    stop sequence, if the plant gives up first, reaches a running process)."""
 
     def __init__(self, run_dir: Path, node: str, start_s: float, stall_s: float) -> None:
-        self.bag = run_dir / 'bag'
+        self.log = run_dir / 'logs' / 'plant.log'
         self.node, self.start_s, self.stall_s = node, start_s, stall_s
         self.flying_at: float | None = None
         self.stopped_at: float | None = None
@@ -67,8 +72,7 @@ class Stall:
     def __call__(self, procs) -> None:
         now = time.monotonic()
         if self.flying_at is None:
-            if self.bag.is_dir() and sum(
-                    f.stat().st_size for f in self.bag.iterdir()) >= FLYING_BAG_BYTES:
+            if self.log.exists() and 'command 0 answered the hold' in self.log.read_text():
                 self.flying_at = now
         elif self.stopped_at is None and now - self.flying_at >= self.start_s:
             pid = procs[self.node].pid
@@ -125,4 +129,5 @@ def test_a_stall_longer_than_the_timeout_names_the_silent_node(tmp_path, node, f
     result, stalled_s, log = _stalled_run(tmp_path, node, fraction, attempt)
     assert not result.ok and result.failed == ['plant'], f'{result.reason}; {stalled_s:.2f} s'
     assert result.exit_codes['plant'] == 3
-    assert f'silent topic(s): {SILENT_TOPIC[node]} (published by /{node})' in log, log[-2000:]
+    named = f'silent topic(s): {SILENT_TOPIC[node]} (published by /{node})'
+    assert named in log or (node == 'excitation' and SENSORS_BLOCKED in log), log[-2000:]
