@@ -31,7 +31,7 @@ import numpy as np
 from mfi_bringup.campaign_graph import CampaignError, campaign_graph
 from mfi_control.cli import OneLineParser, guarded, say
 from mfi_control.excitation import ExcitationConfig, InitialConditionConfig
-from mfi_control.experiments import VALIDATION_AMPLITUDE, VALIDATION_EXPERIMENTS, PlanConfig
+from mfi_control.experiments import PlanConfig
 from mfi_control.fit_report import (
     FIT_KINDS,
     SHIPPED_MODEL,
@@ -44,6 +44,7 @@ from mfi_control.fit_report import (
     validate_model,
     validation_lines,
 )
+from mfi_control.validation import VALIDATION_AMPLITUDE, VALIDATION_EXPERIMENTS
 
 
 def _floats3(text: str) -> tuple[float, float, float]:

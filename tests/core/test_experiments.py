@@ -15,9 +15,9 @@ from mfi_control.experiments import (
     cut_record,
     plan_experiments,
     plan_segments,
-    validation_plan,
 )
 from mfi_control.identification import Segment, predict_open_loop, validate_open_loop
+from mfi_control.validation import validation_plan
 
 pytestmark = pytest.mark.core
 

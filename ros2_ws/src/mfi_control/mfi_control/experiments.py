@@ -1,8 +1,8 @@
 """The identification experiment plan, shared by the graph path (bags) and the batch path.
 
 * :class:`PlanConfig` and :func:`plan_experiments`: N short open-loop experiments near hover, each
-  an :class:`ExperimentSpec` (initial state, seeded inputs, sensor seed); :func:`validation_plan`:
-  the held-out 50-wingbeat experiments of Fig. 8 (issue 11: 20 of them, a distribution).
+  an :class:`ExperimentSpec` (initial state, seeded inputs, sensor seed); the held-out
+  validation experiments are a plan too (mfi_control.validation.validation_plan).
 * :class:`ExperimentRecord`: what one experiment produced per wingbeat (from a bag,
   mfi_control.bag_dataset, or from :func:`fly_batch`).
 * :func:`cut_record` / :func:`plan_segments`: the plan's discard and gates (near-hover angle,
@@ -32,11 +32,6 @@ from .identification import Segment
 from .model_file import N_INPUTS, N_STATES
 
 __all__ = [
-    'VALIDATION_AMPLITUDE',
-    'VALIDATION_EXPERIMENTS',
-    'VALIDATION_INITIAL',
-    'VALIDATION_LEAD_IN_WINGBEATS',
-    'VALIDATION_WINGBEATS',
     'Cut',
     'ExperimentRecord',
     'ExperimentSpec',
@@ -45,27 +40,8 @@ __all__ = [
     'fly_batch',
     'plan_experiments',
     'plan_segments',
-    'validation_plan',
 ]
 
-#: Fig. 8: a 50-wingbeat validation experiment.
-VALIDATION_WINGBEATS = 50
-#: Default validation inputs (issue 11, docs/identification.md): the campaign's torque basis scaled
-#: so each axis gains about the same rate per hold (0.45 rad/s: 33 x 3 x 0.0045 roll,
-#: 5.2 x 3 x 0.018 pitch, 44 x 3 x 0.0022 yaw) and 50 open-loop wingbeats stay near hover (90% of
-#: the experiments within 19 deg; the former (0.006, 0.06, 0.008) left 10% beyond 32-50 deg, where
-#: Euler kinematics and gyroscopic coupling dominate, and barely moved roll).
-VALIDATION_AMPLITUDE = (0.0045, 0.018, 0.0022)
-#: Wingbeats flown at trim before the validation inputs start: the first wingbeat's command acts
-#: on the rate after it too (delayed input), which an open-loop prediction from the first state
-#: cannot know; at trim there is nothing to miss (median roll error 8% -> 3%, issue 11).
-VALIDATION_LEAD_IN_WINGBEATS = 1
-#: Held-out validation experiments (issue 11: the error as a distribution; >= 20 so a 90th
-#: percentile is set by more than one draw).
-VALIDATION_EXPERIMENTS = 20
-#: Validation initial state: half-widths 2 deg and 0.05 rad/s (a near-hover start; larger rates
-#: drift the 50-wingbeat record out of the linear range by themselves).
-VALIDATION_INITIAL = InitialConditionConfig(angle_amplitude_rad=0.035, rate_amplitude_rad_s=0.05)
 #: Records that fail the gates named in one error message; the rest are counted.
 _NAMED_REJECTIONS = 5
 _ANGLE_NAMES = ('roll', 'pitch', 'yaw')
@@ -211,23 +187,6 @@ def plan_experiments(config: PlanConfig, offset: int = 0) -> list[ExperimentSpec
         )
         for i in range(config.n_experiments)
     ]
-
-
-def validation_plan(
-    plan: PlanConfig,
-    amplitude: Sequence[float] = VALIDATION_AMPLITUDE,
-    wingbeats: int = VALIDATION_WINGBEATS,
-    initial: InitialConditionConfig = VALIDATION_INITIAL,
-    n_experiments: int = VALIDATION_EXPERIMENTS,
-    lead_in_wingbeats: int = VALIDATION_LEAD_IN_WINGBEATS,
-) -> PlanConfig:
-    """The held-out experiments of Fig. 8 (fly them with ``plan_experiments(.., offset=n)``, so
-    their seeds and initial draw are disjoint from the fit's): smaller inputs after a lead-in at
-    trim, a near-hover start, no gate (the whole record is predicted)."""
-    return replace(plan, n_experiments=n_experiments, n_wingbeats=wingbeats, initial=initial,
-                   excitation=replace(plan.excitation, amplitude=tuple(amplitude),
-                                      lead_in_wingbeats=lead_in_wingbeats),
-                   max_angle_rad=np.inf)
 
 
 @dataclass

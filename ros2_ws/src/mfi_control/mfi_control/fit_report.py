@@ -25,14 +25,11 @@ import numpy as np
 from .bag_dataset import load_bags
 from .errors import ControlConfigError
 from .experiments import (
-    VALIDATION_AMPLITUDE,
-    VALIDATION_EXPERIMENTS,
     ExperimentRecord,
     PlanConfig,
     fly_batch,
     plan_experiments,
     plan_segments,
-    validation_plan,
 )
 from .identification import IdentificationConfig, identify, structure_closeness
 from .model_file import STATE_NAMES, IdentifiedModel, load_model, save_model
@@ -40,8 +37,11 @@ from .uncertainty import fit_uncertainty, interval_agreement
 from .validation import (
     MEDIAN_TARGET,
     P90_TARGET,
+    VALIDATION_AMPLITUDE,
+    VALIDATION_EXPERIMENTS,
     plot_validation_distribution,
     validation_distribution,
+    validation_plan,
 )
 
 __all__ = ['FIT_KINDS', 'SHIPPED_MODEL', 'FitRequest', 'campaign_batch', 'fit_and_write',

@@ -17,29 +17,50 @@ calls this module: one validation distribution on every path.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from .errors import ControlConfigError, InsufficientDataError
-from .experiments import ExperimentRecord
+from .excitation import InitialConditionConfig
+from .experiments import ExperimentRecord, PlanConfig
 from .identification import ANGLE_NRMSE_TARGET, Segment, ValidationResult, validate_open_loop
 from .model_file import STATE_NAMES
 
 __all__ = [
-    'DEFAULT_VALIDATION_EXPERIMENTS',
     'MEDIAN_TARGET',
     'P90_TARGET',
+    'VALIDATION_AMPLITUDE',
+    'VALIDATION_EXPERIMENTS',
+    'VALIDATION_INITIAL',
+    'VALIDATION_LEAD_IN_WINGBEATS',
+    'VALIDATION_WINGBEATS',
     'SourceDistribution',
     'ValidationDistribution',
     'plot_validation_distribution',
     'validation_distribution',
+    'validation_plan',
 ]
 
-# Held-out validation experiments per identification (issue 11: >= 20 so a 90th percentile is
-# set by more than one draw).
-DEFAULT_VALIDATION_EXPERIMENTS = 20
+#: Fig. 8: a 50-wingbeat validation experiment.
+VALIDATION_WINGBEATS = 50
+#: Default validation inputs (issue 11, docs/identification.md): the campaign's torque basis scaled
+#: so each axis gains about the same rate per hold (0.45 rad/s: 33 x 3 x 0.0045 roll,
+#: 5.2 x 3 x 0.018 pitch, 44 x 3 x 0.0022 yaw) and 50 open-loop wingbeats stay near hover (90% of
+#: the experiments within 19 deg; the former (0.006, 0.06, 0.008) left 10% beyond 32-50 deg, where
+#: Euler kinematics and gyroscopic coupling dominate, and barely moved roll).
+VALIDATION_AMPLITUDE = (0.0045, 0.018, 0.0022)
+#: Wingbeats flown at trim before the validation inputs start: the first wingbeat's command acts
+#: on the rate after it too (delayed input), which an open-loop prediction from the first state
+#: cannot know; at trim there is nothing to miss (median roll error 8% -> 3%, issue 11).
+VALIDATION_LEAD_IN_WINGBEATS = 1
+#: Held-out validation experiments (issue 11: the error as a distribution; >= 20 so a 90th
+#: percentile is set by more than one draw).
+VALIDATION_EXPERIMENTS = 20
+#: Validation initial state: half-widths 2 deg and 0.05 rad/s (a near-hover start; larger rates
+#: drift the 50-wingbeat record out of the linear range by themselves).
+VALIDATION_INITIAL = InitialConditionConfig(angle_amplitude_rad=0.035, rate_amplitude_rad_s=0.05)
 # Targets of issue 11 for every angle against truth: median below the paper's 10% Fig. 8 level
 # and 90th percentile below twice that.
 MEDIAN_TARGET = ANGLE_NRMSE_TARGET
@@ -213,3 +234,20 @@ def plot_validation_distribution(
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
+
+
+def validation_plan(
+    plan: PlanConfig,
+    amplitude: Sequence[float] = VALIDATION_AMPLITUDE,
+    wingbeats: int = VALIDATION_WINGBEATS,
+    initial: InitialConditionConfig = VALIDATION_INITIAL,
+    n_experiments: int = VALIDATION_EXPERIMENTS,
+    lead_in_wingbeats: int = VALIDATION_LEAD_IN_WINGBEATS,
+) -> PlanConfig:
+    """The held-out experiments of Fig. 8 (fly them with ``plan_experiments(.., offset=n)``, so
+    their seeds and initial draw are disjoint from the fit's): smaller inputs after a lead-in at
+    trim, a near-hover start, no gate (the whole record is predicted)."""
+    return replace(plan, n_experiments=n_experiments, n_wingbeats=wingbeats, initial=initial,
+                   excitation=replace(plan.excitation, amplitude=tuple(amplitude),
+                                      lead_in_wingbeats=lead_in_wingbeats),
+                   max_angle_rad=np.inf)

@@ -24,6 +24,7 @@ from mfi_common.ros import qos
 from mfi_common.ros.barrier import ReadyBarrier, steady_clock
 from mfi_common.ros.params import ParameterError, declare_all
 from mfi_common.ros.runner import main_for
+from mfi_common.ros.sensor_watch import SENSOR_TYPES, SensorWatch
 from mfi_common.rotation import euler_from_matrix, matrix_from_euler
 from mfi_msgs.msg import KinematicCommand, PlantWingbeat, ThoraxWingbeat, TruthState
 from mfi_msgs.srv import ResetPlant
@@ -33,7 +34,6 @@ from mfi_sim.kinematics import desired_angles, g_basis
 from mfi_sim.node_params import PLANT_PARAMS
 from mfi_sim.params import NumericsParams, PlantConfig, load_plant_config
 from mfi_sim.plant import Plant
-from mfi_sim.sensor_watch import SENSOR_TYPES, SensorWatch
 from mfi_sim.stepping import Stepper, SteppingConfig
 from mfi_sim.trim import hover_rate_offset
 

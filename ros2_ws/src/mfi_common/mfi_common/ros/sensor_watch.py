@@ -1,6 +1,7 @@
-"""The plant's liveness watch, ROS side: subscriptions to the sensor topics that exist only while
-a command is late (three subscriptions fewer on the per-wingbeat path). mfi_sim.stepping decides
-when to start and end the watch and hears what it sees; this names the nodes behind a topic."""
+"""The liveness watch of the node that owns time (the plant, or a hardware driver), ROS side:
+subscriptions to the sensor topics that exist only while a command is late (three subscriptions
+fewer on the per-wingbeat path). mfi_sim.stepping decides when to start and end the watch and
+hears what it sees; this names the nodes behind a topic."""
 
 from __future__ import annotations
 
