@@ -43,6 +43,18 @@ def test_same_seed_gives_bit_identical_data(reference, tmp_path) -> None:
         assert again[topic] == reference[topic], topic
 
 
+def test_run_dir_relative_to_the_callers_folder(reference, tmp_path, monkeypatch) -> None:
+    """A run folder given relative to where the user is (as ./scripts/demo does) holds the same
+    complete bag there: the nodes run in the run folder, so every path they get is absolute."""
+    monkeypatch.chdir(tmp_path)
+    result = fly(small_graph(), Path('runs') / 'relative')
+    assert result.ok, result.reason
+    assert result.bag == tmp_path / 'runs' / 'relative' / 'bag'
+    again = recorded(result.bag)
+    for topic in reference:
+        assert again[topic] == reference[topic], topic
+
+
 def test_other_seed_gives_other_data(reference, tmp_path) -> None:
     result = fly(small_graph(seed=8), tmp_path / 'run')
     assert result.ok, result.reason

@@ -386,7 +386,7 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
     launcher runs until its processes end or it is interrupted.
     """
     config = copy.deepcopy(config)
-    run_dir = Path(run_dir)
+    run_dir = Path(run_dir).resolve()  # the nodes run in their own folder: absolute paths only
     runcfg = config.get('run') or {}
     record = config.get('record', {'storage': 'mcap'})
     bag = run_dir / 'bag' if record not in (False, None) else None
