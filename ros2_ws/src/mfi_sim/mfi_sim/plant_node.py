@@ -178,11 +178,14 @@ class PlantNode(Node):
     def _fly(self, k: int, cmd: command.KinematicCommand) -> None:
         """Wingbeat k with cmd's parameters (in paced mode it may be meant for an earlier one)."""
         wb = self.plant.step_wingbeat(cmd)  # the core flies what it is given; k is the index
+        # The loop moved now, before publishing: a publish that blocks (a stopped subscriber's
+        # shared-memory port) must count as silence, not shorten the liveness window.
+        flown_s = self._now()
         start_s = self.end_ns / conv.NS_PER_S
         self.end_ns += round(conv.NS_PER_S / cmd.frequency_hz)
         t_s = self._samples(k, cmd.frequency_hz, start_s, wb.R, wb.omega_rad_s,
                             wb.mean_euler_rad, wb.mean_omega_rad_s)
-        self.stepper.published(k, self._now())
+        self.stepper.published(k, flown_s)
         if k == 0:
             self.get_logger().info('flying: command 0 answered the hold (the loop is closed)')
         if self.publish_thorax:
