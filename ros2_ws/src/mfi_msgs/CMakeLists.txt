@@ -16,6 +16,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/HalteresReading.msg"
   "msg/AttitudeSetpoint.msg"
   "msg/Heartbeat.msg"
+  "msg/MocapWingbeat.msg"
+  "msg/PositionSetpoint.msg"
   "srv/ResetPlant.srv"
   DEPENDENCIES std_msgs geometry_msgs
 )

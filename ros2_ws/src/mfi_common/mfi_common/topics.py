@@ -18,6 +18,10 @@ OCELLI = 'mfi/sensors/ocelli'  # mfi_msgs/OcelliReading
 COMPASS = 'mfi/sensors/compass'  # mfi_msgs/CompassReading
 HALTERES = 'mfi/sensors/halteres'  # mfi_msgs/HalteresReading
 SETPOINT = 'mfi/setpoint'  # mfi_msgs/AttitudeSetpoint -> controller
+POSITION_SETPOINT = 'mfi/position_setpoint'  # mfi_msgs/PositionSetpoint -> position controller
+MOCAP_POSE = 'mfi/mocap/pose'  # geometry_msgs/PoseStamped, mocap (or a real arena) -> controller
+MOCAP_TWIST = 'mfi/mocap/twist'  # geometry_msgs/TwistStamped, velocity estimate (fixed frame)
+MOCAP_WINGBEAT = 'mfi/mocap/wingbeat'  # mfi_msgs/MocapWingbeat, one wingbeat's samples (lockstep)
 RESET = 'mfi/plant/reset'  # mfi_msgs/srv/ResetPlant
 
 SENSOR_TOPICS = (OCELLI, COMPASS, HALTERES)
@@ -36,4 +40,8 @@ TOPIC_TYPES: Mapping[str, str] = {
     COMPASS: 'mfi_msgs/msg/CompassReading',
     HALTERES: 'mfi_msgs/msg/HalteresReading',
     SETPOINT: 'mfi_msgs/msg/AttitudeSetpoint',
+    POSITION_SETPOINT: 'mfi_msgs/msg/PositionSetpoint',
+    MOCAP_POSE: 'geometry_msgs/msg/PoseStamped',
+    MOCAP_TWIST: 'geometry_msgs/msg/TwistStamped',
+    MOCAP_WINGBEAT: 'mfi_msgs/msg/MocapWingbeat',
 }

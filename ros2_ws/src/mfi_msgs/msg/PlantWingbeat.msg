@@ -16,5 +16,7 @@ uint32 num_samples                  # number of fine-step samples n [-]
 float64[] sample_time_s             # n sample times [s, sim time]
 float64[] rotation                  # 9 n entries: R at each sample, row-major [-, body to fixed]
 float64[] angular_velocity          # 3 n entries: (w_x, w_y, w_z) at each sample [rad/s, body frame]
+float64[] position                  # 3 n entries: CoM position (x, y, z) at each sample [m, fixed frame]; plant.dof attitude: the held initial position
+float64[] velocity                  # 3 n entries: CoM velocity at each sample [m/s, fixed frame]; plant.dof attitude: zero
 float64[3] mean_euler               # wingbeat mean (roll, pitch, yaw), Z-Y-X Euler [rad]
 float64[3] mean_angular_velocity    # wingbeat mean (w_x, w_y, w_z) [rad/s, body frame]

@@ -10,3 +10,7 @@ float64[3] euler_end                        # (roll, pitch, yaw) at the wingbeat
 float64[3] angular_velocity_end             # body rates at the wingbeat's end [rad/s, body frame]
 float64[3] mean_torque                      # wingbeat-mean aerodynamic torque about the CoM [N m, body frame]
 float64[3] mean_force                       # wingbeat-mean aerodynamic force [N, body frame]
+float64[3] position_end                     # CoM position at the wingbeat's end [m, fixed frame]
+float64[3] velocity_end                     # CoM velocity at the wingbeat's end [m/s, fixed frame]
+float64[3] mean_position                    # wingbeat-mean CoM position [m, fixed frame]
+float64[3] mean_velocity                    # wingbeat-mean CoM velocity [m/s, fixed frame]
