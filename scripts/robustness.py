@@ -3,6 +3,7 @@
 
     scripts/robustness.py --plants 200 --out runs/robustness     # the three maneuvers
     scripts/robustness.py scenarios/yaw_90.yaml --plants 20 --no-model-draw
+    scripts/robustness.py --plants 200 --integral --out runs/robustness-integral
 
 Every maneuver (scenario file; default yaw_90, upside_down, hover_noise) is flown in-process
 (mfi_control.robustness, one BatchPlant call per wingbeat for all insects) on the insects of seeds
@@ -10,7 +11,9 @@ FIRST .. FIRST + PLANTS - 1: body mass and inertia +-20%, wing length and chord 
 M0/B0/K0 +-15%, CoM offset +-0.1 mm (x, z), sensor gains +-10%, sensor noise x2, the model drawn
 from the nominal model's 95% intervals. Writes robustness.json (every run), robustness.md (the
 table), robustness.png and, per maneuver, the worst insect's files with the command that re-flies
-it through the node graph (scripts/fly.py). A progress bar goes to stderr.
+it through the node graph (scripts/fly.py). `--integral` flies every maneuver with the
+controller's integral action (mfi_control.lqr.INTEGRAL_ON_Q_DIAG, or the weights given).
+A progress bar goes to stderr.
 Exit status 0, 2 on bad input (one line names it).
 """
 
@@ -22,6 +25,7 @@ from pathlib import Path
 
 from mfi_control.cli import OneLineParser, guarded, say
 from mfi_control.fit_report import SHIPPED_MODEL
+from mfi_control.lqr import INTEGRAL_ON_Q_DIAG
 from mfi_control.robustness import PerturbationRanges, campaign, table_lines
 
 SCENARIOS = Path(__file__).resolve().parents[1] / 'scenarios'
@@ -41,7 +45,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--worst', type=int, default=5, help='worst cases listed per maneuver')
     p.add_argument('--com-offset-mm', type=float, default=1e3 * PerturbationRanges().com_offset_m,
                    help='half-width of the CoM offset along body x and z [mm]')
+    p.add_argument('--integral', nargs='?', const=','.join(str(v) for v in INTEGRAL_ON_Q_DIAG),
+                   help='integral action on every maneuver: weights roll,pitch,yaw '
+                        f'[1/(rad s)^2] (default {INTEGRAL_ON_Q_DIAG})')
     a = p.parse_args(argv)
+    try:
+        integral = None if a.integral is None else [float(v) for v in a.integral.split(',')]
+    except ValueError:
+        p.error(f'--integral {a.integral!r}; allowed: three comma-separated numbers >= 0')
     if a.plants < 1 or a.first_seed < 0:
         p.error(f'--plants {a.plants} / --first-seed {a.first_seed}; allowed: >= 1 / >= 0')
 
@@ -50,7 +61,8 @@ def main(argv: list[str] | None = None) -> int:
                                     com_offset_m=1e-3 * a.com_offset_mm)
         result = campaign(a.scenarios or DEFAULT_MANEUVERS,
                           range(a.first_seed, a.first_seed + a.plants), a.model, a.out, ranges,
-                          a.worst, command='scripts/robustness.py ' + shlex.join(argv))
+                          a.worst, command='scripts/robustness.py ' + shlex.join(argv),
+                          integral_q_diag=integral)
         for line in table_lines(result):
             say(line)
         for name, m in result['maneuvers'].items():

@@ -16,6 +16,7 @@ from mfi_control.experiments import ExperimentRecord
 from mfi_control.identification import Segment, predict_open_loop, validate_open_loop
 from mfi_control.uncertainty import (
     Z_95,
+    cluster_covariance,
     fit_uncertainty,
     interval_agreement,
     ols_covariance,
@@ -173,3 +174,78 @@ def test_lead_in_flies_trim_then_the_unshifted_blocks():
     np.testing.assert_array_equal(ex.commands(5, start=3), u2[3:8])
     with pytest.raises(ControlConfigError, match='lead_in_wingbeats'):
         ExcitationConfig(lead_in_wingbeats=-1)
+
+
+def ar1_cluster_regression(rng, n_groups=60, per_group=20, rho=0.8, sigma=0.3):
+    """y = X beta + e with errors AR(1) (coefficient rho) within a group and a slowly varying
+    regressor (also AR(1) within the group): the serial correlation white-noise OLS ignores."""
+    X, e, g = [], [], []
+    for i in range(n_groups):
+        x = np.empty(per_group)
+        v = np.empty(per_group)
+        x[0], v[0] = rng.standard_normal(), sigma * rng.standard_normal()
+        for k in range(1, per_group):
+            x[k] = rho * x[k - 1] + sqrt(1 - rho**2) * rng.standard_normal()
+            v[k] = rho * v[k - 1] + sqrt(1 - rho**2) * sigma * rng.standard_normal()
+        X.append(np.column_stack([np.ones(per_group), x]))
+        e.append(v)
+        g.append(np.full(per_group, i))
+    return np.vstack(X), np.concatenate(e), np.concatenate(g)
+
+
+def test_cluster_covariance_covers_at_95_percent_where_white_noise_ols_does_not():
+    rng = np.random.default_rng(11)
+    beta = np.array([0.5, -1.0])
+    hits_cluster, hits_ols = [], []
+    for _ in range(400):
+        X, e, g = ar1_cluster_regression(rng)
+        y = X @ beta + e
+        theta, cov = cluster_covariance(X, y, g)
+        theta_o, cov_o, _ = ols_covariance(X, y)
+        np.testing.assert_allclose(theta, theta_o, rtol=1e-12)  # same estimate
+        hits_cluster.append(np.abs(theta[:, 0] - beta) <= Z_95 * np.sqrt(np.diag(cov[0])))
+        hits_ols.append(np.abs(theta[:, 0] - beta) <= Z_95 * np.sqrt(np.diag(cov_o[0])))
+    n = np.size(hits_cluster)
+    # Positively correlated errors and regressors: the white-noise se is too small by about
+    # sqrt((1 + rho^2) / (1 - rho^2)) ~ 2.1 for the slope, so its intervals cover ~65%.
+    assert np.mean(hits_ols) < 0.85, np.mean(hits_ols)
+    assert abs(np.mean(hits_cluster) - 0.95) < 4 * sqrt(0.95 * 0.05 / n), np.mean(hits_cluster)
+
+
+def test_cluster_covariance_of_single_row_groups_is_the_hc1_sandwich():
+    rng = np.random.default_rng(2)
+    m = 50
+    X = np.column_stack([np.ones(m), rng.standard_normal(m)])
+    y = X @ [1.0, 2.0] + rng.standard_normal(m) * (1 + np.abs(X[:, 1]))
+    theta, cov = cluster_covariance(X, y, np.arange(m))
+    e = y - X @ theta[:, 0]
+    inv = np.linalg.inv(X.T @ X)
+    hc1 = inv @ (X.T * e**2) @ X @ inv * m / (m - 1) * (m - 1) / (m - 2)
+    np.testing.assert_allclose(cov[0], hc1, rtol=1e-10)
+    with pytest.raises(InsufficientDataError):
+        cluster_covariance(X, y, np.zeros(m))
+    with pytest.raises(ControlConfigError):
+        cluster_covariance(X, y, np.arange(m - 1))
+
+
+def test_fit_uncertainty_cluster_intervals_cover_a_known_lti_model_and_are_in_the_file():
+    A, B = structured_model()
+    rng = np.random.default_rng(5)
+    hits = []
+    for r in range(30):
+        unc = fit_uncertainty(lti_segments(A, B, rng), T, input_lag=False, n_bootstrap=10,
+                              seed=r)
+        assert np.all(unc.A_se_cluster[:3] == 0) and np.all(unc.B_se_cluster[3:] > 0)
+        lo, hi = unc.A_ci_cluster()
+        hits.append(((lo <= A) & (hi >= A))[3:].ravel())
+        lo, hi = unc.B_ci_cluster()
+        hits.append(((lo <= B) & (hi >= B))[3:].ravel())
+    rate = np.mean(np.concatenate(hits))
+    n = np.concatenate(hits).size
+    assert abs(rate - 0.95) < 4 * sqrt(0.95 * 0.05 / n), rate
+    d = unc.as_dict()
+    assert d['primary'] == 'cluster'
+    # The first format's keys keep their meaning (least squares), the cluster ones are added.
+    np.testing.assert_allclose(d['A_se'], unc.A_se)
+    np.testing.assert_allclose(d['A_ci95_cluster'], unc.A_ci_cluster())
+    np.testing.assert_allclose(d['B_se_cluster'], unc.B_se_cluster)

@@ -47,7 +47,9 @@ class ControllerNode(CommandSource):
         super().__init__('controller', **kwargs)
         p = self.p
         path, q, r = p['model_file'], p['q_diag'], p['r_diag']
-        config = ControllerConfig(large_angle=p['large_angle'], frequency_hz=self.frequency_hz)
+        config = ControllerConfig(large_angle=p['large_angle'], frequency_hz=self.frequency_hz,
+                                  integral_q_diag=tuple(p['integral_q_diag']),
+                                  integral_zone_rad=p['integral_zone_rad'])
         setpoint = [p[f'setpoint.{axis}'] for axis in ('roll', 'pitch', 'yaw')]
         model_path = path or default_model_path()
         model = load_model(model_path)
@@ -64,7 +66,8 @@ class ControllerNode(CommandSource):
         self.get_logger().info(f'model {model_path}; LQR gain K =\n'
                                f'{design.K}\nclosed-loop poles |z| = '
                                f'{np.sort(np.abs(design.poles))}; large_angle '
-                               f'{config.large_angle}')
+                               f'{config.large_angle}; integral gain K_i =\n'
+                               f'{self.controller.K_i}')
 
     def command(self, index: int, y: np.ndarray, readings: Readings) -> tuple[float, float, float]:
         # index is the wingbeat the command is for; y holds the readings of wingbeat index - 1.

@@ -53,6 +53,8 @@ __all__ = ['FIT_KINDS', 'SHIPPED_MODEL', 'FitRequest', 'campaign_batch', 'fit_an
 SHIPPED_MODEL = Path(__file__).resolve().parents[1] / 'config' / 'identified_model.yaml'
 FIT_KINDS = ('structured', 'unconstrained')
 _FIGURES = {'sensors': 'validation_fig8.png', 'truth': 'validation_fig8_truth.png'}
+# The parameter intervals the seeds mode checks: (label, suffix of the model file's se key).
+_INTERVAL_KINDS = (('cluster', 'se_cluster'), ('ols', 'se'), ('bootstrap', 'se_bootstrap'))
 
 
 @dataclass(frozen=True)
@@ -231,8 +233,8 @@ def seed_sweep(seeds: Sequence[int], out_dir: str | Path, request: FitRequest,
     plan = plan or PlanConfig()
     out_dir = Path(out_dir)
     per_seed: dict[int, dict] = {}
-    est: dict[str, list] = {k: [] for k in ('A', 'B', 'A_se', 'B_se', 'A_se_bootstrap',
-                                            'B_se_bootstrap')}
+    se_keys = [f'{m}_{se}' for m in ('A', 'B') for _, se in _INTERVAL_KINDS]
+    est: dict[str, list] = {k: [] for k in ('A', 'B', *se_keys)}
     with progress_bar(len(seeds), 'seed campaigns', progress) as bar:
         for seed in seeds:
             p = replace(plan, seed=int(seed), excitation=replace(plan.excitation, seed=int(seed)))
@@ -244,7 +246,7 @@ def seed_sweep(seeds: Sequence[int], out_dir: str | Path, request: FitRequest,
             if 'uncertainty' in s:
                 est['A'].append(s['structured']['A'])
                 est['B'].append(s['structured']['B'])
-                for k in ('A_se', 'B_se', 'A_se_bootstrap', 'B_se_bootstrap'):
+                for k in se_keys:
                     est[k].append(s['uncertainty'][k])
             bar.update(1)
     summary: dict = {'seeds': [int(x) for x in seeds], 'per_seed': per_seed, 'over_seeds': {},
@@ -275,7 +277,7 @@ def seed_sweep(seeds: Sequence[int], out_dir: str | Path, request: FitRequest,
         fitted = {m: np.all(np.array(est[f'{m}_se']) > 0, axis=0) for m in ('A', 'B')}
         summary['interval_agreement'] = {
             f'{m}.{kind}': interval_agreement(est[m], est[f'{m}_{se}'], mask=fitted[m])
-            for m in ('A', 'B') for kind, se in (('ols', 'se'), ('bootstrap', 'se_bootstrap'))}
+            for m in ('A', 'B') for kind, se in _INTERVAL_KINDS}
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / 'seeds.json').write_text(json.dumps(summary, indent=2))
     return summary

@@ -19,6 +19,19 @@ and the roll overshoots); whether it helps depends on the plant (see docs/contro
 measured effect). For small errors (the linear region, |K_theta e_theta| below the cap) the law
 is exactly the LQR.
 
+Integral action (option, off by default so the paper's maneuvers keep their numbers): with
+``ControllerConfig.integral_q_diag`` > 0 for an angle, the design augments the model with the
+integral of that angle's error, z(k+1) = z(k) + T e_angle(k) [rad s], and solves the LQR of
+
+    [x; z](k+1) = [[A, 0], [T C, I]] [x; z](k) + [B; 0] u(k),  Q_a = blkdiag(Q, diag(q_i))
+
+(:func:`design_integral_lqr`; C selects the integrated angles). The law is u = sat(-K e - K_i z).
+At a constant torque disturbance d the closed loop comes to rest only where z stops changing,
+i.e. at zero angle error, with u = -B22^-1 d (the steady pitch a centre-of-mass offset leaves
+under the plain LQR, docs/control.md). Anti-windup: z integrates only while the command is not
+saturated, the angle's error is within ``integral_zone_rad`` (a 90 deg step does not wind it up)
+and no large-angle mode replaced the error.
+
 Large-angle option ``large_angle='tilt_recovery'`` (measured to help, docs/control.md): while the
 ocelli receptor intensities say the insect is upside down (:class:`TiltEstimator`, r33 < 0), the
 roll/pitch error magnitude is replaced by the estimated tilt (direction from the sensors) and the
@@ -40,14 +53,18 @@ from .errors import ControlConfigError, ControllerInputError, GainError, Setpoin
 from .model_file import INPUT_NAMES, N_INPUTS, N_STATES, STATE_NAMES, IdentifiedModel
 
 __all__ = [
+    'DEFAULT_INTEGRAL_Q_DIAG',
+    'DEFAULT_INTEGRAL_ZONE_RAD',
     'DEFAULT_Q_DIAG',
     'DEFAULT_R_DIAG',
+    'INTEGRAL_ON_Q_DIAG',
     'LARGE_ANGLE_MODES',
     'TILT_ENGAGE_R33',
     'ControllerConfig',
     'LqrController',
     'LqrDesign',
     'TiltEstimator',
+    'design_integral_lqr',
     'design_lqr',
     'riccati_residual',
 ]
@@ -58,6 +75,19 @@ DEFAULT_Q_DIAG = (10.0, 20.0, 20.0, 1.0, 1.0, 1.0)
 DEFAULT_R_DIAG = (1.0, 2.0, 5.0)
 
 LARGE_ANGLE_MODES = ('none', 'error_saturation', 'tilt_recovery')
+
+#: Integral weights off (the paper's law): no angle is integrated.
+DEFAULT_INTEGRAL_Q_DIAG = (0.0, 0.0, 0.0)
+#: The documented "on" setting [1/(rad s)^2] (docs/control.md, robustness table), the paper's
+#: Q ratios (roll half of pitch and yaw): on the shipped model the slowest closed-loop modes are
+#: |z| 0.976 (a time constant of ~40 wingbeats, against 0.979 for the plain LQR), and a constant
+#: pitch torque's steady error is gone to 0.01 deg within 150 wingbeats (the hover hold); larger
+#: weights speed the steps up (the design raises every gain) with no gain in the hover hold.
+INTEGRAL_ON_Q_DIAG = (500.0, 1000.0, 1000.0)
+#: Integrate an angle's error only while it is within this [rad] (about 29 deg): beyond the
+#: steady pitch a 0.1 mm CoM offset leaves under the plain LQR (~23 deg, docs/control.md), so
+#: that error is integrated, while the first two thirds of a 90 deg step do not wind it up.
+DEFAULT_INTEGRAL_ZONE_RAD = 0.5
 
 # 'tilt_recovery': the mean of the four ocelli receptor intensities tracks r33 = cos(tilt) over the
 # whole sphere (docs/control.md: correlation 0.992, RMS 0.011 over random attitudes), while the
@@ -188,6 +218,74 @@ def design_lqr(
     return LqrDesign(K=K, S=S, poles=poles, Q=Qm, R=Rm)
 
 
+@dataclass(frozen=True)
+class IntegralLqrDesign:
+    """Result of :func:`design_integral_lqr`: u = -K x - K_i z.
+
+    Attributes
+    ----------
+    K : (m, n) gain on the state error
+    K_i : (m, 3) gain on the integrated angle errors z [rad s] (zero columns for the angles that
+        are not integrated)
+    augmented : LqrDesign of the augmented system (its K = [K, K_i of the integrated angles],
+        its poles the closed loop's)
+    integrated : (3,) bool, which angles are integrated
+    """
+
+    K: np.ndarray
+    K_i: np.ndarray
+    augmented: LqrDesign
+    integrated: np.ndarray
+
+    @property
+    def poles(self) -> np.ndarray:
+        """Eigenvalues of the augmented closed loop."""
+        return self.augmented.poles
+
+
+def design_integral_lqr(
+    A: np.ndarray,
+    B: np.ndarray,
+    period_s: float,
+    q_integral: Sequence[float],
+    Q: Sequence[float] | np.ndarray | None = None,
+    R: Sequence[float] | np.ndarray | None = None,
+) -> IntegralLqrDesign:
+    """LQR with integral action on the angles whose weight in ``q_integral`` is > 0.
+
+    Parameters
+    ----------
+    A (6, 6), B (6, 3) : the wingbeat model (Eq. 12)
+    period_s : wingbeat period T [s] (z integrates T e per wingbeat)
+    q_integral : 3 weights >= 0 on z (roll, pitch, yaw) [1/(rad s)^2]; 0: not integrated
+    Q, R : as :func:`design_lqr`
+    """
+    A, B = _check_model(A, B)
+    if A.shape != (N_STATES, N_STATES) or B.shape != (N_STATES, N_INPUTS):
+        raise ShapeError(f'A, B: expected ({N_STATES}, {N_STATES}), ({N_STATES}, {N_INPUTS})')
+    qi = np.asarray(q_integral, dtype=float).reshape(-1)
+    if qi.shape != (_N_ANGLES,) or not np.all(np.isfinite(qi)) or np.any(qi < 0):
+        raise GainError(f'integral weights: expected {_N_ANGLES} finite values >= 0, found '
+                        f'{np.asarray(q_integral).tolist()}')
+    if not (np.isfinite(period_s) and period_s > 0):
+        raise GainError(f'period_s: expected > 0 s, found {period_s!r}')
+    sel = np.flatnonzero(qi > 0)
+    n, m, ni = N_STATES, N_INPUTS, sel.size
+    Qm = _weight(Q, DEFAULT_Q_DIAG, n, 'Q')
+    K_i = np.zeros((m, _N_ANGLES))
+    if ni == 0:
+        d = design_lqr(A, B, Qm, R)
+        return IntegralLqrDesign(K=d.K, K_i=K_i, augmented=d, integrated=qi > 0)
+    C = np.zeros((ni, n))
+    C[np.arange(ni), sel] = 1.0
+    Aa = np.block([[A, np.zeros((n, ni))], [period_s * C, np.eye(ni)]])
+    Ba = np.vstack([B, np.zeros((ni, m))])
+    Qa = np.block([[Qm, np.zeros((n, ni))], [np.zeros((ni, n)), np.diag(qi[sel])]])
+    d = design_lqr(Aa, Ba, Qa, _weight(R, DEFAULT_R_DIAG, m, 'R'))
+    K_i[:, sel] = d.K[:, n:]
+    return IntegralLqrDesign(K=d.K[:, :n], K_i=K_i, augmented=d, integrated=qi > 0)
+
+
 def riccati_residual(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray):
     """Residual of the DARE  A'SA - S - A'SB (R + B'SB)^-1 B'SA + Q  (zero at the solution)."""
     BtSA = B.T @ S @ A
@@ -255,6 +353,12 @@ class ControllerConfig:
     frequency_hz : float
         Wingbeat frequency the controller runs at [Hz] (one update per wingbeat: the plant's
         frequency, default the nominal 150 Hz); the model's period must match it.
+    integral_q_diag : 3 floats >= 0
+        Weights on the integrated (roll, pitch, yaw) errors [1/(rad s)^2] (module docstring);
+        default all 0: no integral action (the paper's law). :data:`INTEGRAL_ON_Q_DIAG` is the
+        documented setting.
+    integral_zone_rad : float
+        In (0, pi]: an angle's error is integrated only while its magnitude is below this.
     """
 
     input_limit: float = INPUT_LIMIT
@@ -262,6 +366,8 @@ class ControllerConfig:
     large_angle: str = 'none'
     angle_authority_fraction: float = 0.5
     frequency_hz: float = WINGBEAT_FREQUENCY_HZ
+    integral_q_diag: tuple[float, float, float] = DEFAULT_INTEGRAL_Q_DIAG
+    integral_zone_rad: float = DEFAULT_INTEGRAL_ZONE_RAD
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.input_limit) and 0.0 < self.input_limit <= INPUT_LIMIT):
@@ -277,6 +383,22 @@ class ControllerConfig:
         f = self.angle_authority_fraction
         if not (np.isfinite(f) and 0.0 < f <= 1.0):
             raise ControlConfigError(f'angle_authority_fraction: must be in (0, 1], found {f!r}')
+        try:
+            qi = tuple(float(v) for v in self.integral_q_diag)
+        except (TypeError, ValueError) as exc:
+            raise ControlConfigError(f'integral_q_diag: not numeric ({exc})') from exc
+        if len(qi) != _N_ANGLES or not all(np.isfinite(v) and v >= 0.0 for v in qi):
+            raise ControlConfigError(
+                f'integral_q_diag: expected {_N_ANGLES} finite values >= 0, found {qi!r}')
+        object.__setattr__(self, 'integral_q_diag', qi)
+        z = self.integral_zone_rad
+        if not (np.isfinite(z) and 0.0 < z <= np.pi):
+            raise ControlConfigError(f'integral_zone_rad: must be in (0, pi], found {z!r}')
+
+    @property
+    def integral(self) -> bool:
+        """True when some angle is integrated."""
+        return any(v > 0.0 for v in self.integral_q_diag)
 
 
 def _vector(value, name: str, error: type[Exception]) -> np.ndarray:
@@ -315,6 +437,8 @@ class LqrController:
         K: np.ndarray,
         config: ControllerConfig | None = None,
         setpoint: Sequence[float] | None = None,
+        K_i: np.ndarray | None = None,
+        period_s: float | None = None,
     ) -> None:
         K = np.asarray(K, dtype=float)
         if K.shape != (N_INPUTS, N_STATES):
@@ -323,6 +447,12 @@ class LqrController:
             raise GainError('K: non-finite gain entries')
         self.K = K
         self.config = config if config is not None else ControllerConfig()
+        K_i = np.zeros((N_INPUTS, _N_ANGLES)) if K_i is None else np.asarray(K_i, dtype=float)
+        if K_i.shape != (N_INPUTS, _N_ANGLES) or not np.all(np.isfinite(K_i)):
+            raise GainError(f'K_i: expected finite ({N_INPUTS}, {_N_ANGLES}), found {K_i.shape}')
+        self.K_i = K_i
+        self.period_s = 1.0 / self.config.frequency_hz if period_s is None else float(period_s)
+        self.integral = np.zeros(_N_ANGLES)  # z [rad s], the integrated angle errors
         self._setpoint = np.zeros(N_STATES)
         if setpoint is not None:
             self.set_setpoint(setpoint)
@@ -349,6 +479,10 @@ class LqrController:
         """
         config = config if config is not None else ControllerConfig()
         model.check_period(config.frequency_hz)
+        if config.integral:
+            d = design_integral_lqr(model.A, model.B, model.wingbeat_period_s,
+                                    config.integral_q_diag, Q, R)
+            return cls(d.K, config, K_i=d.K_i, period_s=model.wingbeat_period_s), d.augmented
         design = design_lqr(model.A, model.B, Q, R)
         return cls(design.K, config), design
 
@@ -405,7 +539,13 @@ class LqrController:
             cap = self.config.angle_authority_fraction * lim
             if demand > cap:
                 e[:_N_ANGLES] *= cap / demand
-        u = saturate(-self.K @ e, lim)
+        raw = -self.K @ e - self.K_i @ self.integral
+        u = saturate(raw, lim)
+        if self.config.integral and not self.engaged and np.all(np.abs(raw) < lim):
+            # Conditional integration (anti-windup): z(k+1) = z(k) + T e(k) inside the zone.
+            ea = e[:_N_ANGLES]
+            active = (np.abs(ea) < self.config.integral_zone_rad) & np.any(self.K_i != 0, axis=0)
+            self.integral = self.integral + np.where(active, self.period_s * ea, 0.0)
         self.last_error = e
         self.last_u = u
         return u.copy()
@@ -445,5 +585,6 @@ class LqrController:
             'input_names': list(INPUT_NAMES),
             'state_names': list(STATE_NAMES),
             'config': dict(self.config.__dict__),
+            'K_i': self.K_i.tolist(),
             'setpoint': self._setpoint.tolist(),
         }

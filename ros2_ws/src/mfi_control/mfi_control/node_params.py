@@ -9,7 +9,13 @@ import math
 from mfi_common.param_spec import ParamSpec
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_control.excitation import DISTRIBUTIONS, ExcitationConfig
-from mfi_control.lqr import DEFAULT_Q_DIAG, DEFAULT_R_DIAG, LARGE_ANGLE_MODES
+from mfi_control.lqr import (
+    DEFAULT_INTEGRAL_Q_DIAG,
+    DEFAULT_INTEGRAL_ZONE_RAD,
+    DEFAULT_Q_DIAG,
+    DEFAULT_R_DIAG,
+    LARGE_ANGLE_MODES,
+)
 from mfi_control.model_file import N_INPUTS, N_STATES
 
 #: Largest seed (31 bits, as the sensors').
@@ -52,6 +58,14 @@ CONTROLLER_PARAMS = (
     ParamSpec('r_diag', list(DEFAULT_R_DIAG), 'LQR input weights (diagonal of R), > 0.',
               low=1e-12, high=1e9, length=N_INPUTS),
     ParamSpec('large_angle', 'none', 'Large-angle option.', choices=LARGE_ANGLE_MODES),
+    ParamSpec('integral_q_diag', list(DEFAULT_INTEGRAL_Q_DIAG),
+              'Integral action: weights on the integrated roll, pitch, yaw errors '
+              '[1/(rad s)^2]; 0 = that angle not integrated (default: off, the paper\'s law; '
+              'docs/control.md gives the documented setting).', low=0.0, high=1e9,
+              length=3),
+    ParamSpec('integral_zone_rad', DEFAULT_INTEGRAL_ZONE_RAD,
+              'Integral action: an angle error is integrated only below this [rad].',
+              low=1e-6, high=math.pi),
     *(ParamSpec(f'setpoint.{axis}', 0.0, f'Initial {axis} setpoint [rad].', low=-math.pi,
                 high=math.pi) for axis in ('roll', 'pitch', 'yaw')),
 )

@@ -64,6 +64,8 @@ HOVER_BAND_RAD = 0.05 * np.pi / 2
 #: plant's clip at the limit).
 _SATURATION_TOL_UNM = 1e-6
 _AXES = ('roll', 'pitch', 'yaw')
+#: Controller parameters of a scenario the batch path applies (ControllerConfig fields).
+_BATCH_PARAMS = ('large_angle', 'integral_q_diag', 'integral_zone_rad')
 _SENSORS = ('ocelli', 'compass', 'halteres')
 
 
@@ -226,7 +228,8 @@ class Maneuver:
 
     name, initial (roll, pitch, yaw) [rad], omega0 [rad/s], setpoint (3,) [rad], n_wingbeats,
     axis ('roll' | 'pitch' | 'yaw' | None: hover), large_angle (controller mode), path, config
-    (the scenario mapping).
+    (the scenario mapping), integral_q_diag and integral_zone_rad (the controller's integral
+    action, mfi_control.lqr; off unless the scenario sets it).
     """
 
     name: str
@@ -238,11 +241,28 @@ class Maneuver:
     large_angle: str
     path: Path
     config: dict
+    integral_q_diag: tuple[float, float, float] = ControllerConfig().integral_q_diag
+    integral_zone_rad: float = ControllerConfig().integral_zone_rad
+
+    def controller_config(self) -> ControllerConfig:
+        """The controller options the scenario sets (the batch path applies these only)."""
+        return ControllerConfig(large_angle=self.large_angle,
+                                integral_q_diag=self.integral_q_diag,
+                                integral_zone_rad=self.integral_zone_rad)
+
+    def with_integral(self, q_diag: Sequence[float]) -> Maneuver:
+        """The maneuver flown with integral action of weights ``q_diag`` (also in its scenario
+        mapping, so a re-fly through the graph uses it)."""
+        cfg = copy.deepcopy(self.config)
+        params = cfg['nodes']['controller'].setdefault('parameters', {}) or {}
+        params['integral_q_diag'] = [float(v) for v in q_diag]
+        cfg['nodes']['controller']['parameters'] = params
+        return replace(self, integral_q_diag=tuple(float(v) for v in q_diag), config=cfg)
 
     @classmethod
     def from_scenario(cls, path: str | Path) -> Maneuver:
-        """Read a scenario; a controller parameter other than large_angle is refused (the batch
-        path would not apply it)."""
+        """Read a scenario; a controller parameter other than those of :data:`_BATCH_PARAMS` is
+        refused (the batch path would not apply it)."""
         path = Path(path)
         cfg = yaml.safe_load(path.read_text())
         try:
@@ -250,10 +270,11 @@ class Maneuver:
             params = dict(cfg['nodes']['controller'].get('parameters') or {})
         except (KeyError, TypeError) as err:
             raise ControlConfigError(f'{path}: missing scenario key {err}') from err
-        extra = sorted(set(params) - {'large_angle'})
+        extra = sorted(set(params) - set(_BATCH_PARAMS))
         if extra:
             raise ControlConfigError(f'{path}: controller parameters {extra} are not applied by '
-                                     'the batch path (allowed: large_angle)')
+                                     f'the batch path (allowed: {", ".join(_BATCH_PARAMS)})')
+        d = ControllerConfig()
         axis = (cfg.get('maneuver') or {}).get('axis')
         if axis is not None and axis not in _AXES:
             raise ControlConfigError(f'{path}: maneuver.axis {axis!r}; allowed {_AXES} or null')
@@ -262,8 +283,12 @@ class Maneuver:
                    omega0=tuple(float(v) for v in init.get('angular_velocity', (0, 0, 0))),
                    setpoint=tuple(float(sp.get(k, 0.0)) for k in _AXES),
                    n_wingbeats=int(run['num_wingbeats']), axis=axis,
-                   large_angle=str(params.get('large_angle', ControllerConfig().large_angle)),
-                   path=path, config=cfg)
+                   large_angle=str(params.get('large_angle', d.large_angle)),
+                   path=path, config=cfg,
+                   integral_q_diag=tuple(float(v) for v in params.get('integral_q_diag',
+                                                                      d.integral_q_diag)),
+                   integral_zone_rad=float(params.get('integral_zone_rad',
+                                                      d.integral_zone_rad)))
 
 
 def score_run(truth: np.ndarray, peak_thorax_uNm: np.ndarray,
@@ -307,7 +332,7 @@ def fly_maneuver(maneuver: Maneuver, seeds: Sequence[int], nominal: IdentifiedMo
     controllers = []
     for p in perts:
         c, _ = LqrController.from_model(perturbed_model(p, nominal),
-                                        config=ControllerConfig(large_angle=maneuver.large_angle))
+                                        config=maneuver.controller_config())
         c.set_setpoint([*maneuver.setpoint, 0.0, 0.0, 0.0])
         controllers.append(c)
     res = fly_insects(controllers, maneuver.initial, maneuver.n_wingbeats,
@@ -385,18 +410,25 @@ def perturbed_scenario(maneuver: Maneuver, seed: int, nominal_path: str | Path,
 def campaign(maneuver_paths: Sequence[str | Path], seeds: Sequence[int],
              nominal_path: str | Path, out_dir: str | Path,
              ranges: PerturbationRanges | None = None, n_worst: int = 5,
-             progress: bool = True, command: str = '') -> dict:
+             progress: bool = True, command: str = '',
+             integral_q_diag: Sequence[float] | None = None) -> dict:
     """Every maneuver on every seed's insect; writes robustness.json, robustness.png,
-    robustness.md and, per maneuver, the worst case's re-fly files (worst/<maneuver>/)."""
+    robustness.md and, per maneuver, the worst case's re-fly files (worst/<maneuver>/).
+    ``integral_q_diag``: fly every maneuver with that integral action (None: as the scenarios
+    say)."""
     from .fit_report import progress_bar
 
     nominal = load_model(nominal_path)
     maneuvers = [Maneuver.from_scenario(p) for p in maneuver_paths]  # all checked first
+    if integral_q_diag is not None:
+        ControllerConfig(integral_q_diag=tuple(integral_q_diag))  # checked before flying
+        maneuvers = [m.with_integral(integral_q_diag) for m in maneuvers]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     result: dict = {'command': command, 'nominal_model': str(nominal_path),
                     'seeds': [int(s) for s in seeds], 'ranges': asdict(ranges or
                                                                       PerturbationRanges()),
+                    'integral_q_diag': {m.name: list(m.integral_q_diag) for m in maneuvers},
                     'maneuvers': {}}
     total = sum(m.n_wingbeats for m in maneuvers)
     with progress_bar(total, f'{len(seeds)} insects x {len(maneuvers)} maneuvers [wingbeats]',

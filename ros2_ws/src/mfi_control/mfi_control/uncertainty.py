@@ -7,10 +7,19 @@ our nominal model". Two estimates for every entry of A and B:
   with the regression Phi of :func:`mfi_control.identification.stack_segments`; with white
   residuals of variance s_r^2 = RSS_r / (M - p), Cov(theta_r) = s_r^2 (Phi^T Phi)^-1. With the
   delayed-input term B = B_now + B_prev, so Var(B_ij) = c^T Cov c with c selecting both.
+  This assumes white residuals; they are not (wingbeat-to-wingbeat periodic undermodelling and
+  noisy states as regressors leave residuals correlated within an experiment), and over 10
+  independent campaigns these intervals of A held the other campaigns' estimates 85% of the time
+  against the 95% expected (docs/identification.md): kept, labelled 'least squares'.
+* **Cluster-robust (sandwich) covariance by experiment**, the **primary** interval:
+  Cov(theta_r) = c (Phi^T Phi)^-1 [sum_g Phi_g^T e_rg e_rg^T Phi_g] (Phi^T Phi)^-1 with the sum
+  over experiments g (rows of one experiment share their errors in any pattern; experiments are
+  independent: their seeds and initial states are), c = G / (G - 1) (M - 1) / (M - p) the usual
+  small-sample factor (CR1). Intervals estimate -+ 1.96 se.
 * **Bootstrap over experiments**: the segments are resampled with replacement and refitted
-  ``n_bootstrap`` times; the standard deviation and the 2.5/97.5 percentiles of the refits. It
-  keeps what the closed form assumes away (residuals correlated within an experiment, the
-  variability between experiments), so it is the interval the model file quotes first.
+  ``n_bootstrap`` times; the standard deviation and the 2.5/97.5 percentiles of the refits (the
+  resampling counterpart of the cluster-robust covariance; the robustness Monte Carlo draws
+  models with its standard errors).
 
 The angle rows of the structured model (A11 = I, A12 = T I, B11 = 0) are fixed by the structure:
 their standard error is 0 by construction.
@@ -30,8 +39,10 @@ from .model_file import INPUT_NAMES, N_INPUTS, N_STATES, STATE_NAMES
 __all__ = [
     'CI_LEVEL',
     'DEFAULT_BOOTSTRAP',
+    'PRIMARY_INTERVAL',
     'Z_95',
     'ModelUncertainty',
+    'cluster_covariance',
     'fit_uncertainty',
     'interval_agreement',
     'ols_covariance',
@@ -43,6 +54,10 @@ CI_LEVEL = 0.95
 # Bootstrap refits: 200 put the 2.5/97.5 percentiles on 5 draws each, enough for a standard
 # error good to about 5% (1 / sqrt(2 * 200)); each refit of a 128-experiment campaign is ~10 ms.
 DEFAULT_BOOTSTRAP = 200
+#: The interval the model file and the report quote first (``fit_statistics.uncertainty.primary``):
+#: the cluster-robust one, whose containment over independent campaigns is the expected rate
+#: (docs/identification.md, the table of `scripts/identify.py seeds`).
+PRIMARY_INTERVAL = 'cluster'
 _N_ANGLES = 3
 
 
@@ -74,6 +89,47 @@ def ols_covariance(phi: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return theta, s2[:, None, None] * inv[None], s2
 
 
+def cluster_covariance(phi: np.ndarray, y: np.ndarray, groups: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Least squares y ~ phi @ theta with the cluster-robust (CR1 sandwich) covariance.
+
+    Parameters
+    ----------
+    phi : (M, p) regression
+    y : (M, r) targets (one column per fitted row)
+    groups : (M,) cluster label of every row (the experiment it comes from); >= 2 clusters
+
+    Returns
+    -------
+    theta : (p, r)
+    cov : (r, p, p) (Phi^T Phi)^-1 [sum_g Phi_g^T e_g e_g^T Phi_g] (Phi^T Phi)^-1 times
+        G / (G - 1) (M - 1) / (M - p)
+    """
+    phi = np.asarray(phi, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if y.ndim == 1:
+        y = y[:, None]
+    groups = np.asarray(groups).reshape(-1)
+    m, p = phi.shape
+    if groups.shape != (m,):
+        raise ControlConfigError(f'groups: expected {m} labels, found {groups.shape}')
+    labels, which = np.unique(groups, return_inverse=True)
+    g = labels.size
+    if g < 2 or m <= p:
+        raise InsufficientDataError(
+            f'cluster covariance: {g} clusters and {m} rows for {p} parameters (need >= 2 '
+            'clusters and more rows than parameters)')
+    theta, *_ = np.linalg.lstsq(phi, y, rcond=None)
+    resid = y - phi @ theta
+    inv = np.linalg.inv(phi.T @ phi)
+    # Score sums per cluster: s[g, :, r] = Phi_g^T e_rg.
+    scores = np.zeros((g, p, y.shape[1]))
+    np.add.at(scores, which, phi[:, :, None] * resid[:, None, :])
+    meat = np.einsum('gpr,gqr->rpq', scores, scores)
+    factor = g / (g - 1) * (m - 1) / (m - p)
+    return theta, factor * np.einsum('pq,rqs,st->rpt', inv, meat, inv)
+
+
 @dataclass(frozen=True)
 class ModelUncertainty:
     """Standard errors and 95% intervals of every entry of A (6, 6) and B (6, 3).
@@ -81,7 +137,8 @@ class ModelUncertainty:
     Attributes
     ----------
     A, B : the estimates (the structured fit)
-    A_se, B_se : closed-form least-squares standard errors
+    A_se, B_se : closed-form least-squares standard errors (white residuals assumed)
+    A_se_cluster, B_se_cluster : cluster-robust standard errors by experiment (primary)
     A_se_boot, B_se_boot : bootstrap standard errors (over experiments)
     A_ci_boot, B_ci_boot : (2, 6, 6) and (2, 6, 3) bootstrap 2.5 and 97.5 percentiles
     n_bootstrap : int
@@ -99,14 +156,24 @@ class ModelUncertainty:
     B_ci_boot: np.ndarray
     n_bootstrap: int
     input_lag: bool
+    A_se_cluster: np.ndarray
+    B_se_cluster: np.ndarray
 
     def A_ci(self) -> np.ndarray:  # noqa: N802 (matrix name)
-        """(2, 6, 6) closed-form 95% interval, estimate -+ 1.96 se."""
+        """(2, 6, 6) least-squares 95% interval, estimate -+ 1.96 se."""
         return np.stack([self.A - Z_95 * self.A_se, self.A + Z_95 * self.A_se])
 
     def B_ci(self) -> np.ndarray:  # noqa: N802 (matrix name)
-        """(2, 6, 3) closed-form 95% interval, estimate -+ 1.96 se."""
+        """(2, 6, 3) least-squares 95% interval, estimate -+ 1.96 se."""
         return np.stack([self.B - Z_95 * self.B_se, self.B + Z_95 * self.B_se])
+
+    def A_ci_cluster(self) -> np.ndarray:  # noqa: N802 (matrix name)
+        """(2, 6, 6) cluster-robust 95% interval (primary), estimate -+ 1.96 se."""
+        return np.stack([self.A - Z_95 * self.A_se_cluster, self.A + Z_95 * self.A_se_cluster])
+
+    def B_ci_cluster(self) -> np.ndarray:  # noqa: N802 (matrix name)
+        """(2, 6, 3) cluster-robust 95% interval (primary), estimate -+ 1.96 se."""
+        return np.stack([self.B - Z_95 * self.B_se_cluster, self.B + Z_95 * self.B_se_cluster])
 
     def sample(self, rng: np.random.Generator, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """n models drawn from independent normals per fitted entry with the bootstrap standard
@@ -116,12 +183,18 @@ class ModelUncertainty:
         return A, B
 
     def as_dict(self) -> dict:
-        """YAML-safe mapping (the model file's ``fit_statistics.uncertainty``)."""
+        """YAML-safe mapping (the model file's ``fit_statistics.uncertainty``). The keys of the
+        first format (A_se, A_ci95: least squares; *_bootstrap) keep their meaning; the
+        cluster-robust ones are added and named by ``primary``."""
         lo_a, hi_a = self.A_ci()
         lo_b, hi_b = self.B_ci()
+        lo_ac, hi_ac = self.A_ci_cluster()
+        lo_bc, hi_bc = self.B_ci_cluster()
         return {
-            'method': 'least-squares covariance s^2 (Phi^T Phi)^-1 and bootstrap over '
-            'experiments (mfi_control.uncertainty)',
+            'method': 'cluster-robust (CR1 sandwich by experiment, primary), least-squares '
+            'covariance s^2 (Phi^T Phi)^-1 (A_se, A_ci95: assumes white residuals) and '
+            'bootstrap over experiments (mfi_control.uncertainty)',
+            'primary': PRIMARY_INTERVAL,
             'level': CI_LEVEL,
             'n_bootstrap': int(self.n_bootstrap),
             'input_lag': bool(self.input_lag),
@@ -135,15 +208,29 @@ class ModelUncertainty:
             'B_se_bootstrap': self.B_se_boot.tolist(),
             'A_ci95_bootstrap': self.A_ci_boot.tolist(),
             'B_ci95_bootstrap': self.B_ci_boot.tolist(),
+            'A_se_cluster': self.A_se_cluster.tolist(),
+            'B_se_cluster': self.B_se_cluster.tolist(),
+            'A_ci95_cluster': [lo_ac.tolist(), hi_ac.tolist()],
+            'B_ci95_cluster': [lo_bc.tolist(), hi_bc.tolist()],
         }
 
 
+def _row_groups(segs: list[Segment], input_lag: bool) -> np.ndarray:
+    """The segment number of every row of :func:`stack_segments` (same order)."""
+    lost = 2 if input_lag else 1  # rows per segment: its length minus the lost leading triples
+    return np.concatenate([np.full(s.y.shape[0] - lost, i) for i, s in enumerate(segs)])
+
+
 def _closed_form_se(
-    segs: list[Segment], input_lag: bool
+    segs: list[Segment], input_lag: bool, cluster: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Closed-form standard errors of the structured fit's A (6, 6) and B (6, 3)."""
+    """Standard errors of the structured fit's A (6, 6) and B (6, 3): least squares, or
+    cluster-robust by segment."""
     phi, y_next = stack_segments(segs, input_lag)
-    _, cov, _ = ols_covariance(phi, y_next[:, _N_ANGLES:])
+    if cluster:
+        _, cov = cluster_covariance(phi, y_next[:, _N_ANGLES:], _row_groups(segs, input_lag))
+    else:
+        _, cov, _ = ols_covariance(phi, y_next[:, _N_ANGLES:])
     A_se = np.zeros((N_STATES, N_STATES))
     B_se = np.zeros((N_STATES, N_INPUTS))
     for r in range(N_STATES - _N_ANGLES):
@@ -184,6 +271,7 @@ def fit_uncertainty(
         raise InsufficientDataError('bootstrap over experiments needs at least 2 segments')
     fit = fit_structured(segs, period_s, config, input_lag)
     A_se, B_se = _closed_form_se(segs, input_lag)
+    A_se_c, B_se_c = _closed_form_se(segs, input_lag, cluster=True)
     rng = np.random.default_rng(seed)
     As, Bs = [], []
     for _ in range(n_bootstrap):
@@ -211,6 +299,8 @@ def fit_uncertainty(
         B_ci_boot=np.percentile(Bs, q, axis=0),
         n_bootstrap=int(As.shape[0]),
         input_lag=bool(input_lag),
+        A_se_cluster=A_se_c,
+        B_se_cluster=B_se_c,
     )
 
 
