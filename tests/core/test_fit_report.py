@@ -97,3 +97,26 @@ def test_a_bag_given_twice_is_refused_by_path_and_as_a_copy(tmp_path):
     with pytest.raises(BagDatasetError, match='the same recording as'):
         load_bags([bag, copy])
     assert not (tmp_path / 'm.yaml').exists()
+
+
+def test_seed_sweep_checks_every_interval_kind_against_the_campaigns_spread(tmp_path):
+    from mfi_control.fit_report import seed_sweep, seeds_lines
+
+    plan = PlanConfig(n_experiments=16)
+    request = FitRequest(out=tmp_path / 'm.yaml', validation_experiments=3)
+    seeds = [0, 100, 200]  # 16 + 3 experiments each: independent campaigns
+    summary = seed_sweep(seeds, tmp_path, request, plan, progress=False)
+    assert not summary['campaigns_share_seeds']
+    models = [load_model(tmp_path / f'model_seed{s}.yaml') for s in seeds]
+    estimates = np.array([m.B[3:] for m in models])
+    for kind, key in (('cluster', 'B_se_cluster'), ('ols', 'B_se'),
+                      ('bootstrap', 'B_se_bootstrap')):
+        ses = np.array([m.fit_statistics['uncertainty'][key] for m in models])[:, 3:]
+        # Independently from the model files: spread of the estimates over the RMS se.
+        ratio = estimates.std(axis=0, ddof=1) / np.sqrt(np.mean(ses**2, axis=0))
+        got = summary['interval_agreement'][f'B.{kind}']['spread_over_se']
+        assert got['median'] == pytest.approx(float(np.median(ratio)), rel=1e-12)
+        assert got['max'] == pytest.approx(float(ratio.max()), rel=1e-12)
+    assert models[0].fit_statistics['uncertainty']['primary'] == 'cluster'
+    text = '\n'.join(seeds_lines(summary))
+    assert 'A.cluster (primary)' in text and 'B.ols:' in text and 'spread of the estimates' in text

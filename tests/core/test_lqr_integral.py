@@ -32,6 +32,8 @@ pytestmark = pytest.mark.core
 ROOT = Path(__file__).resolve().parents[2]
 SHIPPED_MODEL = ROOT / 'ros2_ws' / 'src' / 'mfi_control' / 'config' / 'identified_model.yaml'
 HOVER = ROOT / 'scenarios' / 'hover_noise.yaml'
+#: Every angle integrated (the documented setting integrates roll and pitch only).
+EVERY_ANGLE = (500.0, 1000.0, 1000.0)
 
 
 @pytest.fixture(scope='module')
@@ -66,7 +68,7 @@ def test_off_by_default_is_the_papers_lqr(model):
 
 def test_augmented_closed_loop_poles_and_zero_steady_error_under_a_constant_torque(model):
     A, B, T = model.A, model.B, model.wingbeat_period_s
-    design = design_integral_lqr(A, B, T, INTEGRAL_ON_Q_DIAG)
+    design = design_integral_lqr(A, B, T, EVERY_ANGLE)
     # The poles of the loop as built from K and K_i (not the design's own report).
     C = np.hstack([np.eye(3), np.zeros((3, 3))])
     closed = np.block([[A - B @ design.K, -B @ design.K_i], [T * C, np.eye(3)]])
@@ -76,7 +78,7 @@ def test_augmented_closed_loop_poles_and_zero_steady_error_under_a_constant_torq
     # A constant torque: d in the rate rows, 10% of a full pitch input's rate change.
     d = np.zeros(6)
     d[3:] = B[3:] @ np.array([0.02, 0.1, 0.1])
-    x, u = fly_linear(model, integral_controller(model), d, 1500)
+    x, u = fly_linear(model, integral_controller(model, q=EVERY_ANGLE), d, 1500)
     # Closed form of the rest point with integral action: zero angle and rate error, and the
     # input cancels the torque, B22 u = -d (B22 invertible).
     np.testing.assert_allclose(x[-1], 0.0, atol=1e-9)
@@ -99,14 +101,14 @@ def test_only_weighted_angles_are_integrated(model):
 
 def test_anti_windup_saturation_and_zone(model):
     T = model.wingbeat_period_s
-    c = integral_controller(model, integral_zone_rad=0.2)
+    c = integral_controller(model, q=EVERY_ANGLE, integral_zone_rad=0.2)
     c.step([0.1, -0.1, 0.05, 0, 0, 0])  # in the zone, not saturated: z += T e
     np.testing.assert_allclose(c.integral, T * np.array([0.1, -0.1, 0.05]))
     before = c.integral.copy()
     c.step([0.3, 0.0, 0.05, 0, 0, 0])  # roll outside the zone: only yaw is added
     assert np.all(np.abs(c.last_u) < 1.0)
     np.testing.assert_allclose(c.integral, before + T * np.array([0.0, 0.0, 0.05]))
-    c2 = integral_controller(model)
+    c2 = integral_controller(model, q=EVERY_ANGLE)
     c2.step([0.1, 0.0, 0.0, 50.0, 0, 0])  # inside the zone, but the command saturates
     assert np.max(np.abs(c2.last_u)) == 1.0 and np.all(c2.integral == 0)
 

@@ -278,6 +278,15 @@ def seed_sweep(seeds: Sequence[int], out_dir: str | Path, request: FitRequest,
         summary['interval_agreement'] = {
             f'{m}.{kind}': interval_agreement(est[m], est[f'{m}_{se}'], mask=fitted[m])
             for m in ('A', 'B') for kind, se in _INTERVAL_KINDS}
+        for key, v in summary['interval_agreement'].items():
+            # The spread of the campaigns' estimates over the standard error they quote (RMS
+            # over the campaigns), per fitted entry: 1 for calibrated standard errors.
+            m, kind = key.split('.')
+            se = dict(_INTERVAL_KINDS)[kind]
+            sd = np.std(np.array(est[m]), axis=0, ddof=1)[fitted[m]]
+            rms = np.sqrt(np.mean(np.array(est[f'{m}_{se}']) ** 2, axis=0))[fitted[m]]
+            v['spread_over_se'] = {'median': float(np.median(sd / rms)),
+                                   'min': float(np.min(sd / rms)), 'max': float(np.max(sd / rms))}
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / 'seeds.json').write_text(json.dumps(summary, indent=2))
     return summary
@@ -309,11 +318,15 @@ def seeds_lines(summary: dict) -> list[str]:
                      'campaigns are not independent (use seeds that far apart for the check of '
                      'the intervals)')
     for key, v in summary.get('interval_agreement', {}).items():
-        lines.append(f'{key}: other campaigns inside the 95% interval '
+        label = ' (primary)' if key.endswith('.cluster') else ''
+        lines.append(f'{key}{label}: other campaigns inside the 95% interval '
                      f'{100 * v["inside_other_interval"]:.1f}% (expected '
                      f'{100 * v["expected_inside_other_interval"]:.1f}%), pooled '
                      f'{100 * v["pooled_within_95"]:.1f}% (expected 95%), '
-                     f'{v["n_entries"]} entries x {v["n_campaigns"]} campaigns')
+                     f'{v["n_entries"]} entries x {v["n_campaigns"]} campaigns; spread of the '
+                     f'estimates / se median {v["spread_over_se"]["median"]:.2f} '
+                     f'[{v["spread_over_se"]["min"]:.2f}, {v["spread_over_se"]["max"]:.2f}] '
+                     '(expected 1)')
     lines.append('seeds meeting median < 10% and p90 < 20% (truth, every angle): '
                  f'{len(summary["seeds_meeting_targets"])}/{n}')
     return lines
@@ -333,8 +346,13 @@ def summary_lines(summary: dict) -> list[str]:
     ]
     lines += validation_lines(summary.get('validation', {}))
     if 'uncertainty' in summary:
+        unc = summary['uncertainty']
         with np.printoptions(precision=4, suppress=True, linewidth=120):
-            se = np.array(summary['uncertainty']['B_se_bootstrap'])[3:]
-            lines.append(f'B22 bootstrap standard error:\n{se}')
+            for m in ('A', 'B'):  # the primary interval (cluster-robust), then the bootstrap
+                lines.append(f'{m} rate rows, standard error (cluster-robust by experiment, '
+                             f'primary; 95% interval = estimate -+ 1.96 se):\n'
+                             f'{np.array(unc[f"{m}_se_cluster"])[3:]}')
+            lines.append(f'B rate rows, bootstrap standard error:\n'
+                         f'{np.array(unc["B_se_bootstrap"])[3:]}')
     lines.append('timings [s]: ' + json.dumps(summary['timings_s']))
     return lines

@@ -78,12 +78,13 @@ LARGE_ANGLE_MODES = ('none', 'error_saturation', 'tilt_recovery')
 
 #: Integral weights off (the paper's law): no angle is integrated.
 DEFAULT_INTEGRAL_Q_DIAG = (0.0, 0.0, 0.0)
-#: The documented "on" setting [1/(rad s)^2] (docs/control.md, robustness table), the paper's
-#: Q ratios (roll half of pitch and yaw): on the shipped model the slowest closed-loop modes are
-#: |z| 0.976 (a time constant of ~40 wingbeats, against 0.979 for the plain LQR), and a constant
-#: pitch torque's steady error is gone to 0.01 deg within 150 wingbeats (the hover hold); larger
-#: weights speed the steps up (the design raises every gain) with no gain in the hover hold.
-INTEGRAL_ON_Q_DIAG = (500.0, 1000.0, 1000.0)
+#: The documented "on" setting [1/(rad s)^2] (docs/control.md, robustness table): roll and pitch
+#: integrated (what a centre-of-mass offset disturbs), the paper's Q ratio between them; yaw not
+#: (no steady yaw torque in the perturbations, and a yaw integral adds overshoot to a yaw step:
+#: 200 insects, yaw_90 success 94.0% with yaw integrated at 1000, 96.5% without). On the shipped
+#: model the slowest closed-loop modes are then |z| 0.98 (~40 wingbeats, as the plain LQR's), and
+#: a constant pitch torque's steady error is gone to 0.01 deg within 150 wingbeats (hover hold).
+INTEGRAL_ON_Q_DIAG = (500.0, 1000.0, 0.0)
 #: Integrate an angle's error only while it is within this [rad] (about 29 deg): beyond the
 #: steady pitch a 0.1 mm CoM offset leaves under the plain LQR (~23 deg, docs/control.md), so
 #: that error is integrated, while the first two thirds of a 90 deg step do not wind it up.
