@@ -66,6 +66,35 @@ def expm_so3(w: ArrayLike) -> NDArray[np.float64]:
     return np.eye(3) + a * K + b * (K @ K)
 
 
+#: Below this angle [rad] log_so3 uses the series of theta / (2 sin theta) ...
+_LOG_SMALL_RAD = 1e-6
+#: ... and within this of pi the axis from the symmetric part (the skew part vanishes at pi).
+_LOG_NEAR_PI_RAD = 1e-3
+
+
+def log_so3(R: ArrayLike) -> NDArray[np.float64]:
+    """Rotation vector ``w`` with ``expm_so3(w) == R`` and ``|w| <= pi``, shape (..., 3, 3) ->
+    (..., 3) (the inverse of :func:`expm_so3`; at exactly pi the sign of the axis is arbitrary)."""
+    R = np.asarray(R, dtype=float)
+    cos_th = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
+    th = np.arccos(cos_th)
+    v = vee(R)  # sin(theta) * axis
+    sin_th = np.sin(th)
+    small = th < _LOG_SMALL_RAD
+    scale = np.where(small, 0.5 + th**2 / 12.0, th / (2.0 * np.where(small, 1.0, sin_th)))
+    w = 2.0 * scale[..., None] * v
+    near_pi = th > np.pi - _LOG_NEAR_PI_RAD
+    if np.any(near_pi):  # axis from sym(R) = cos(theta) I + (1 - cos(theta)) n n^T, sign from v
+        Rn, c = R[near_pi], cos_th[near_pi][:, None, None]
+        S = ((Rn + np.swapaxes(Rn, -1, -2)) / 2.0 - c * np.eye(3)) / (1.0 - c)
+        col = np.argmax(np.diagonal(S, axis1=-2, axis2=-1), axis=-1)
+        n = np.take_along_axis(S, col[:, None, None], axis=-1)[..., 0]
+        n /= np.linalg.norm(n, axis=-1, keepdims=True)
+        sign = np.where(np.sum(n * v[near_pi], axis=-1) < 0.0, -1.0, 1.0)
+        w[near_pi] = (sign * th[near_pi])[:, None] * n
+    return w
+
+
 def rot_x(a: float) -> NDArray[np.float64]:
     """Rotation about x by ``a`` [rad]."""
     c, s = np.cos(a), np.sin(a)

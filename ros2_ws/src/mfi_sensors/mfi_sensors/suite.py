@@ -51,6 +51,9 @@ MEASUREMENT_NAMES = ('roll', 'pitch', 'yaw', 'w_x', 'w_y', 'w_z')
 # Order of the sensors when spawning their generators from the suite seed: fixed so that a given
 # seed always gives each sensor the same stream.
 _SENSOR_ORDER = ('ocelli', 'compass', 'halteres')
+#: Every seeded stream of a run, in spawn order: the suite's sensors, then the motion capture
+#: (appended: SeedSequence children depend only on their index, so the first three are unchanged).
+_STREAM_ORDER = (*_SENSOR_ORDER, 'mocap')
 
 
 def sensor_generator(seed: int | None, sensor_name: str) -> np.random.Generator:
@@ -61,17 +64,18 @@ def sensor_generator(seed: int | None, sensor_name: str) -> np.random.Generator:
     seed : int or None
         Suite seed (None: fresh OS entropy).
     sensor_name : str
-        One of ``'ocelli'``, ``'compass'``, ``'halteres'``.
+        One of ``'ocelli'``, ``'compass'``, ``'halteres'``, ``'mocap'``.
 
     Returns
     -------
     numpy.random.Generator
-        The same stream as ``SensorSuite(SensorSuiteConfig(seed=seed))`` uses for that sensor.
+        The same stream as ``SensorSuite(SensorSuiteConfig(seed=seed))`` uses for that sensor
+        (``'mocap'``: a fourth, independent stream of the same seed, for the mocap node).
     """
-    if sensor_name not in _SENSOR_ORDER:
-        raise SensorConfigError(f'sensor_name must be one of {_SENSOR_ORDER}, got {sensor_name!r}')
-    children = np.random.SeedSequence(seed).spawn(len(_SENSOR_ORDER))
-    return np.random.default_rng(children[_SENSOR_ORDER.index(sensor_name)])
+    if sensor_name not in _STREAM_ORDER:
+        raise SensorConfigError(f'sensor_name must be one of {_STREAM_ORDER}, got {sensor_name!r}')
+    children = np.random.SeedSequence(seed).spawn(len(_STREAM_ORDER))
+    return np.random.default_rng(children[_STREAM_ORDER.index(sensor_name)])
 
 
 @dataclass(frozen=True)
