@@ -299,8 +299,8 @@ def test_malformed_samples_raise_input_errors(bad) -> None:
 
 @pytest.mark.parametrize('field,value', [
     ('rate_hz', 0.0), ('rate_hz', 2e4), ('latency_s', -1e-3), ('position_noise_m', -1.0),
-    ('orientation_noise_rad', math.nan), ('dropout_probability', 1.0), ('dropout_burst', 0),
-    ('dropout_burst', 1.5), ('velocity_cutoff_hz', 0.0),
+    ('orientation_noise_rad', math.nan), ('dropout_probability', 1.0), ('rate_hz', 0.5),
+    ('dropout_burst', 0), ('dropout_burst', 1.5), ('velocity_cutoff_hz', 0.0),
 ])
 def test_config_ranges(field, value) -> None:
     with pytest.raises(SensorConfigError, match=f'mocap.{field}'):

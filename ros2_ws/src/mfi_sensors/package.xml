@@ -3,11 +3,12 @@
 <package format="3">
   <name>mfi_sensors</name>
   <version>0.1.0</version>
-  <description>MFI biomimetic sensors: ocelli, magnetic compass and halteres models and one node per sensor.</description>
+  <description>MFI sensors: the biomimetic ocelli, magnetic compass and halteres, and the arena's motion capture; models and one node per sensor.</description>
   <maintainer email="mfi.maintainers@example.org">MFI flight stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>mfi_msgs</exec_depend>
   <exec_depend>mfi_common</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

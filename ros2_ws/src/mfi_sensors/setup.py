@@ -28,6 +28,7 @@ setup(
             'ocelli_node = mfi_sensors.ocelli_node:main',
             'compass_node = mfi_sensors.compass_node:main',
             'halteres_node = mfi_sensors.halteres_node:main',
+            'mocap_node = mfi_sensors.mocap_node:main',
         ],
     },
 )

@@ -1,4 +1,5 @@
-"""Biomimetic sensor cores of the MFI (ocelli, magnetic compass, halteres), ROS-free.
+"""Sensor cores of the MFI, ROS-free: the biomimetic ocelli, magnetic compass and halteres, and
+the arena's motion capture.
 
 See docs/sensors.md for the models, geometry and calibration.
 """
@@ -13,6 +14,7 @@ from .halteres import (
     HalteresReading,
     coriolis_leakage,
 )
+from .mocap import Mocap, MocapConfig, MocapRelease, VelocityEstimator
 from .noise import NoiseModel
 from .ocelli import (
     Ocelli,
@@ -39,6 +41,9 @@ __all__ = [
     'Halteres',
     'HalteresConfig',
     'HalteresReading',
+    'Mocap',
+    'MocapConfig',
+    'MocapRelease',
     'NoiseModel',
     'Ocelli',
     'OcelliConfig',
@@ -49,6 +54,7 @@ __all__ = [
     'SensorReading',
     'SensorSuite',
     'SensorSuiteConfig',
+    'VelocityEstimator',
     'coriolis_leakage',
     'proposition1_constants',
     'sensor_generator',

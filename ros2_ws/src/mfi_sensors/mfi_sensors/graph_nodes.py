@@ -4,7 +4,7 @@ from mfi_common import topics
 from mfi_common.node_spec import NodeSpec
 from mfi_common.param_spec import EXPECTED_SUBSCRIBERS
 
-from .node_params import COMPASS_PARAMS, HALTERES_PARAMS, OCELLI_PARAMS
+from .node_params import COMPASS_PARAMS, HALTERES_PARAMS, MOCAP_PARAMS, OCELLI_PARAMS
 
 NODES = (
     NodeSpec('mfi_sensors', 'ocelli_node', 'mfi_sensors.ocelli_node:OcelliNode',
@@ -16,4 +16,7 @@ NODES = (
     NodeSpec('mfi_sensors', 'halteres_node', 'mfi_sensors.halteres_node:HalteresNode',
              subscribes=(topics.PLANT_WINGBEAT,), seeded=True,
              params=(*HALTERES_PARAMS, EXPECTED_SUBSCRIBERS)),
+    NodeSpec('mfi_sensors', 'mocap_node', 'mfi_sensors.mocap_node:MocapNode',
+             subscribes=(topics.PLANT_WINGBEAT,), seeded=True,
+             params=(*MOCAP_PARAMS, EXPECTED_SUBSCRIBERS)),
 )

@@ -52,6 +52,8 @@ from .errors import SensorInputError, check_rotations, require_int_range, requir
 #: Measurement rate [Hz of sim time]: issue 10's default, within what commercial arenas run
 #: (100 Hz - 2 kHz); 3.33 samples per 150 Hz wingbeat.
 DEFAULT_RATE_HZ = 500.0
+#: Lowest rate accepted [Hz]: slower is no longer motion capture.
+MIN_RATE_HZ = 1.0
 #: Highest rate accepted [Hz]: above the fastest commercial systems (~2 kHz at reduced field of
 #: view) and below the plant's fine-step rate (15 kHz), so grid points stay between samples.
 MAX_RATE_HZ = 10_000.0
@@ -72,12 +74,16 @@ MAX_ORIENTATION_NOISE_RAD = 1.0
 #: Dropout probability per sample [-]: none by default (a clean, reproducible baseline); set it
 #: (e.g. 0.01-0.05) to study occlusions.
 DEFAULT_DROPOUT_PROBABILITY = 0.0
+#: Highest dropout probability accepted [-]: at 1 the tracker is dead (stop the node instead).
+MAX_DROPOUT_PROBABILITY = 0.99
 #: Samples lost per dropout event [-]: 1 (isolated losses); longer for occlusion bursts.
 DEFAULT_DROPOUT_BURST = 1
 MAX_DROPOUT_BURST = 100_000
 #: Velocity low-pass cutoff [Hz]: 20 Hz lags 8 ms (1.2 wingbeats) at the default rate, well inside
 #: a position loop of a few Hz, and cuts the differenced noise (0.07 m/s rms raw) to ~0.01 m/s.
 DEFAULT_VELOCITY_CUTOFF_HZ = 20.0
+#: Cutoff range [Hz]: 1 mHz (a filter hours long) up to 1 MHz (the plain difference).
+MIN_VELOCITY_CUTOFF_HZ = 1e-3
 MAX_VELOCITY_CUTOFF_HZ = 1e6
 
 
@@ -88,7 +94,7 @@ class MocapConfig:
     Attributes
     ----------
     rate_hz : float
-        Measurement rate [Hz of sim time], in (0, 10,000].
+        Measurement rate [Hz of sim time], in [1, 10,000].
     latency_s : float
         Measurement-to-release delay [s], in [0, 1].
     position_noise_m : float
@@ -96,11 +102,11 @@ class MocapConfig:
     orientation_noise_rad : float
         Orientation noise [rad rms per body axis], in [0, 1].
     dropout_probability : float
-        Probability that a sample outside a burst starts a dropout burst [-], in [0, 1).
+        Probability that a sample outside a burst starts a dropout burst [-], in [0, 0.99].
     dropout_burst : int
         Samples lost per dropout burst [-], in [1, 100,000].
     velocity_cutoff_hz : float
-        Cutoff of the velocity estimator's low-pass [Hz], in (0, 1e6].
+        Cutoff of the velocity estimator's low-pass [Hz], in [1e-3, 1e6].
     """
 
     rate_hz: float = DEFAULT_RATE_HZ
@@ -112,16 +118,16 @@ class MocapConfig:
     velocity_cutoff_hz: float = DEFAULT_VELOCITY_CUTOFF_HZ
 
     def __post_init__(self) -> None:
-        require_range('mocap.rate_hz', self.rate_hz, 0.0, MAX_RATE_HZ, low_open=True)
+        require_range('mocap.rate_hz', self.rate_hz, MIN_RATE_HZ, MAX_RATE_HZ)
         require_range('mocap.latency_s', self.latency_s, 0.0, MAX_LATENCY_S)
         require_range('mocap.position_noise_m', self.position_noise_m, 0.0, MAX_POSITION_NOISE_M)
         require_range('mocap.orientation_noise_rad', self.orientation_noise_rad, 0.0,
                       MAX_ORIENTATION_NOISE_RAD)
-        require_range('mocap.dropout_probability', self.dropout_probability, 0.0, 1.0,
-                      high_open=True)
+        require_range('mocap.dropout_probability', self.dropout_probability, 0.0,
+                      MAX_DROPOUT_PROBABILITY)
         require_int_range('mocap.dropout_burst', self.dropout_burst, 1, MAX_DROPOUT_BURST)
-        require_range('mocap.velocity_cutoff_hz', self.velocity_cutoff_hz, 0.0,
-                      MAX_VELOCITY_CUTOFF_HZ, low_open=True)
+        require_range('mocap.velocity_cutoff_hz', self.velocity_cutoff_hz,
+                      MIN_VELOCITY_CUTOFF_HZ, MAX_VELOCITY_CUTOFF_HZ)
 
     @property
     def latency_ns(self) -> int:

@@ -63,12 +63,16 @@ def subscribers_needed(node: Node, publisher, expected: dict[str, int], minimum:
 
 
 class ReadyReporter:
-    """Publishes this node's readiness on /mfi/ready when its endpoints have matched."""
+    """Publishes this node's readiness on /mfi/ready when its endpoints have matched.
+
+    `publishers`: each a publisher (ready with at least one subscription, and what the graph
+    expects) or (publisher, minimum): a stream that may have no reader at all (the mocap's pose
+    views) passes minimum 0 and is ready once it has what the graph expects."""
 
     def __init__(self, node: Node, publishers: Iterable = (),
                  subscriptions: Iterable = ()) -> None:
         self._node = node
-        self._pubs = list(publishers)
+        self._pubs = [p if isinstance(p, tuple) else (p, 1) for p in publishers]
         self._subs = list(subscriptions)
         self._expected = declare_expected_subscribers(node)
         self._out = node.create_publisher(Heartbeat, topics.READY, qos.READY_QOS)
@@ -84,8 +88,8 @@ class ReadyReporter:
             return
         self._checked_ns = now_ns
         node = self._node
-        pubs = sum(1 for p in self._pubs if p.get_subscription_count()
-                   >= subscribers_needed(node, p, self._expected))
+        pubs = sum(1 for p, minimum in self._pubs if p.get_subscription_count()
+                   >= subscribers_needed(node, p, self._expected, minimum))
         subs = sum(1 for s in self._subs if s.get_publisher_count()
                    >= max(1, node.count_publishers(s.topic_name)))
         ready = pubs == len(self._pubs) and subs == len(self._subs)

@@ -22,6 +22,7 @@ from mfi_msgs.msg import (
     CompassReading,
     HalteresReading,
     KinematicCommand,
+    MocapWingbeat,
     OcelliReading,
     PlantWingbeat,
     ThoraxWingbeat,
@@ -31,6 +32,11 @@ from mfi_msgs.msg import (
 #: Frame ids (REP 103 names): the fixed frame and the body frame at the centre of mass.
 FIXED_FRAME = 'world'
 BODY_FRAME = 'base_link'
+
+
+#: Accepted deviation of a pose quaternion's norm from 1: float32 drivers round to ~1e-7, a
+#: malformed message is off by far more.
+QUATERNION_NORM_TOL = 1e-3
 
 
 class MessageError(MfiCommonError):
@@ -139,6 +145,45 @@ def samples_from_msg(msg: PlantWingbeat) -> WingbeatSamples:
                            float(msg.frequency_hz), t, R.reshape(n, 3, 3), om.reshape(n, 3))
 
 
+class NoPositionError(MessageError):
+    """A PlantWingbeat without position samples: the plant does not publish position (the
+    attitude-only plant before 6-DOF), so there is no pose to track."""
+
+
+@dataclass(frozen=True)
+class PoseSamples:
+    """The fine-step poses of one wingbeat, as the motion capture needs them."""
+
+    index: int
+    start_ns: int  # the wingbeat's start [ns, sim time]
+    end_ns: int
+    t_s: np.ndarray  # (n,) [s]
+    R: np.ndarray  # (n, 3, 3) body to fixed
+    position: np.ndarray  # (n, 3) [m, fixed frame]
+
+
+def pose_samples_from_msg(msg: PlantWingbeat) -> PoseSamples:
+    """Validate and unpack a PlantWingbeat's poses: samples_from_msg's checks, then position (3n,
+    finite; empty: NoPositionError), velocity (3n or empty, finite) and a finite start time."""
+    s = samples_from_msg(msg)
+    n = s.t_s.size
+    pos = np.frombuffer(msg.position, dtype=np.float64)
+    vel = np.frombuffer(msg.velocity, dtype=np.float64)
+    if pos.size == 0:
+        raise NoPositionError('PlantWingbeat.position is empty: this plant publishes no position '
+                              '(attitude-only plant), so there is no pose to track')
+    if pos.size != 3 * n or vel.size not in (0, 3 * n):
+        raise MessageError(f'PlantWingbeat sizes inconsistent: num_samples={n}, '
+                           f'position={pos.size}, velocity={vel.size}')
+    if not math.isfinite(float(pos.sum()) + float(vel.sum()) + float(msg.wingbeat_start_s)):
+        _finite('PlantWingbeat.position', pos)
+        _finite('PlantWingbeat.velocity', vel)
+        _finite('PlantWingbeat.wingbeat_start_s', [msg.wingbeat_start_s])
+        raise MessageError('PlantWingbeat positions overflow to a non-finite sum')
+    return PoseSamples(s.index, round(msg.wingbeat_start_s * NS_PER_S), s.end_ns, s.t_s, s.R,
+                       pos.reshape(n, 3))
+
+
 def thorax_msg(index: int, end_ns: int, t_s: np.ndarray, inputs_uNm: np.ndarray,
                wing_angle_rad: np.ndarray, desired_rad: np.ndarray) -> ThoraxWingbeat:
     """inputs (n, 2 wings, 2 actuators), angles (n, 2 wings, 2 [stroke, rotation])."""
@@ -208,6 +253,95 @@ def truth_msgs(index: int, end_ns: int, mean_state: np.ndarray, R_end: np.ndarra
     twist.twist.angular.x, twist.twist.angular.y, twist.twist.angular.z = (
         np.asarray(omega_end, dtype=float).tolist())
     return truth, pose, twist
+
+
+# --- motion capture ---------------------------------------------------------------------------
+
+def _quaternion_xyzw(R: np.ndarray) -> list[float]:
+    q = quaternion_from_matrix(R)
+    return [q.x, q.y, q.z, q.w]
+
+
+def mocap_pose_msg(t_ns: int, position, R: np.ndarray) -> PoseStamped:
+    """One motion-capture sample: stamp = measurement time, fixed frame (REP 103)."""
+    msg = PoseStamped()
+    msg.header.stamp = time_msg(t_ns)
+    msg.header.frame_id = FIXED_FRAME
+    p = msg.pose.position
+    p.x, p.y, p.z = (float(v) for v in position)
+    msg.pose.orientation = quaternion_from_matrix(R)
+    return msg
+
+
+def mocap_twist_msg(t_ns: int, velocity) -> TwistStamped:
+    """The velocity estimate at a sample [m/s, fixed frame]; angular is not estimated (zero)."""
+    msg = TwistStamped()
+    msg.header.stamp = time_msg(t_ns)
+    msg.header.frame_id = FIXED_FRAME
+    v = msg.twist.linear
+    v.x, v.y, v.z = (float(x) for x in velocity)
+    return msg
+
+
+def mocap_wingbeat_msg(index: int, end_ns: int, t_ns, position: np.ndarray, R: np.ndarray,
+                       velocity, velocity_valid: bool, dropped: int) -> MocapWingbeat:
+    """The bundle of the m samples released in wingbeat `index` (m may be 0)."""
+    msg = MocapWingbeat()
+    msg.header.stamp = time_msg(end_ns)
+    msg.header.frame_id = FIXED_FRAME
+    msg.wingbeat_index = int(index)
+    m = len(t_ns)
+    msg.num_samples = m
+    msg.sample_time_s = _darray(np.asarray(t_ns, dtype=np.float64) / NS_PER_S)
+    msg.position = _darray(np.asarray(position, dtype=float).reshape(-1))
+    msg.orientation = _darray(np.array([_quaternion_xyzw(r) for r in R]).reshape(-1))
+    msg.velocity_estimate = _vec(velocity)
+    msg.velocity_valid = bool(velocity_valid)
+    msg.dropped = int(dropped)
+    return msg
+
+
+@dataclass(frozen=True)
+class MocapSamples:
+    """A MocapWingbeat unpacked: the m samples released in wingbeat `index`."""
+
+    index: int
+    end_ns: int
+    t_s: np.ndarray  # (m,) measurement times [s]
+    position: np.ndarray  # (m, 3) [m, fixed frame]
+    orientation: np.ndarray  # (m, 4) quaternion (x, y, z, w), body to fixed
+    velocity: np.ndarray  # (3,) estimate at the last released sample [m/s, fixed frame]
+    velocity_valid: bool
+    dropped: int
+
+
+def mocap_samples_from_msg(msg: MocapWingbeat) -> MocapSamples:
+    """Validate and unpack a MocapWingbeat (sizes consistent, all finite; m = 0 is valid)."""
+    m = int(msg.num_samples)
+    t = np.frombuffer(msg.sample_time_s, dtype=np.float64) if m else np.empty(0)
+    p = np.frombuffer(msg.position, dtype=np.float64) if m else np.empty(0)
+    q = np.frombuffer(msg.orientation, dtype=np.float64) if m else np.empty(0)
+    if t.size != m or p.size != 3 * m or q.size != 4 * m or len(msg.sample_time_s) != m:
+        raise MessageError(f'MocapWingbeat sizes inconsistent: num_samples={m}, '
+                           f'sample_time_s={t.size}, position={p.size}, orientation={q.size}')
+    v = np.array(msg.velocity_estimate, dtype=float)
+    for name, values in (('sample_time_s', t), ('position', p), ('orientation', q),
+                         ('velocity_estimate', v)):
+        _finite(f'MocapWingbeat.{name}', values)
+    return MocapSamples(int(msg.wingbeat_index), time_ns(msg.header.stamp), t, p.reshape(m, 3),
+                        q.reshape(m, 4), v, bool(msg.velocity_valid), int(msg.dropped))
+
+
+def pose_from_msg(msg: PoseStamped) -> tuple[int, np.ndarray, np.ndarray]:
+    """(stamp [ns], position (3,) [m], quaternion (x, y, z, w)) of a pose, validated: finite, the
+    quaternion of unit norm within QUATERNION_NORM_TOL (a hardware driver's pose included)."""
+    p, o = msg.pose.position, msg.pose.orientation
+    pos, q = np.array([p.x, p.y, p.z]), np.array([o.x, o.y, o.z, o.w])
+    _finite('PoseStamped.pose', np.concatenate([pos, q]))
+    if abs(float(np.linalg.norm(q)) - 1.0) > QUATERNION_NORM_TOL:
+        raise MessageError(f'PoseStamped orientation is not a unit quaternion '
+                           f'(norm {np.linalg.norm(q):.6g})')
+    return time_ns(msg.header.stamp), pos, q
 
 
 # --- sensor readings --------------------------------------------------------------------------

@@ -55,3 +55,23 @@ VIEW_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
+
+#: Motion-capture samples (mfi/mocap/pose, mfi/mocap/twist), from the mocap node: reliable and
+#: keep-all, so the recorder and a lockstep reader see every sample (as VIEW_QOS). A hardware
+#: driver (Vicon/OptiTrack bridge) may offer best effort instead; readers that only need the
+#: latest pose subscribe with MOCAP_LATEST_QOS, which matches either.
+MOCAP_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_ALL,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+#: Reader side of the pose stream for a controller in paced or hardware mode: the latest sample
+#: only (an older one is stale once a newer one arrived), best effort so that it matches a
+#: reliable (mocap node) and a best-effort (hardware driver) publisher alike.
+MOCAP_LATEST_QOS = QoSProfile(
+    depth=1,
+    history=HistoryPolicy.KEEP_LAST,
+    reliability=ReliabilityPolicy.BEST_EFFORT,
+    durability=DurabilityPolicy.VOLATILE,
+)
