@@ -52,6 +52,21 @@ def test_run_settings_reach_the_nodes() -> None:
     assert params['controller']['setpoint.yaw'] == config['setpoint']['yaw']
 
 
+def test_the_liveness_watch_listens_to_what_the_graph_answers() -> None:
+    """The sensors always; the mocap's bundle only when the mocap node is in the graph."""
+    config = load_config(ROOT / 'scenarios' / 'yaw_90.yaml')
+    plain = node_parameters(config, bag=None)['plant']['watch_topics']
+    assert plain == ['mfi/sensors/ocelli', 'mfi/sensors/compass', 'mfi/sensors/halteres']
+    config['nodes']['mocap'] = {'package': 'mfi_sensors', 'executable': 'mocap_node'}
+    params = node_parameters(config, bag=Path('/nonexistent/bag'))
+    assert params['plant']['watch_topics'] == [*plain, 'mfi/mocap/wingbeat']
+    assert 'mocap' in params['plant']['wait_for']
+    assert params['mocap']['seed'] == config['run']['seed']  # the run's seed, its own stream
+    expected = _expected(params)
+    assert expected['mfi/plant/wingbeat'] == 5  # three sensors, the mocap, the recorder
+    assert expected['mfi/mocap/pose'] == 1 and expected['mfi/mocap/wingbeat'] == 1  # recorder
+
+
 def test_bad_override_is_named() -> None:
     with pytest.raises(LaunchError, match='KEY=VALUE'):
         apply_overrides({}, ['run.num_wingbeats'])

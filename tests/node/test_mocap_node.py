@@ -234,3 +234,34 @@ def test_invalid_parameters(name, value, words) -> None:
             MocapNode(context=ctx, parameter_overrides=[Parameter(name, value=value)])
         for word in words:
             assert word in str(err.value), str(err.value)
+
+
+def test_the_plants_liveness_watch_names_a_silent_mocap() -> None:
+    """The attitude-only plant gives no position, so the mocap never answers: with the mocap's
+    bundle among the plant's watch topics (as the launcher sets it when the graph has the
+    mocap), a run whose loop stalls ends naming mfi/mocap/wingbeat, and only it."""
+    from mfi_sensors.compass_node import CompassNode
+    from mfi_sensors.halteres_node import HalteresNode
+    from mfi_sensors.ocelli_node import OcelliNode
+    from mfi_sim.plant_node import EXIT_LIVENESS, PlantNode
+
+    with private_graph() as (ctx, executor):
+        plant = PlantNode(context=ctx, parameter_overrides=[
+            Parameter('liveness_timeout_s', value=1.0),
+            Parameter('watch_topics', value=list(topics.ANSWER_TOPICS))])
+        reasons: list[str] = []
+        fail = plant._fail
+        plant._fail = lambda reason: (reasons.append(reason), fail(reason))
+        nodes = [plant, MocapNode(context=ctx)] + [
+            cls(context=ctx) for cls in (OcelliNode, CompassNode, HalteresNode)]
+        for node in nodes:
+            executor.add_node(node)
+        try:
+            spin_until(executor, lambda: plant.done_code is not None, 'the liveness verdict')
+            assert plant.done_code == EXIT_LIVENESS
+            assert len(reasons) == 1
+            assert 'silent topic(s): mfi/mocap/wingbeat (published by /mocap)' in reasons[0]
+            assert nodes[1].no_position >= 1
+        finally:
+            for node in nodes:
+                node.destroy_node()

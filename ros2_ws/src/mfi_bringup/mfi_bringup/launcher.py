@@ -135,6 +135,9 @@ def node_parameters(config: dict[str, Any], bag: Path | None) -> dict[str, dict[
     others = [n for n in params if n != owner]
     p = params[owner]
     p.setdefault('wait_for', others if others else [''])
+    answers = list(dict.fromkeys(t for s in specs.values() for t in s.answers))
+    if answers and 'watch_topics' in specs[owner].parameters():
+        p.setdefault('watch_topics', answers)  # the liveness watch: what this graph answers
     if specs[owner].plant:
         p.setdefault('mode', run.get('mode', 'lockstep'))
         p.setdefault('real_time_factor', run.get('real_time_factor', 1.0))

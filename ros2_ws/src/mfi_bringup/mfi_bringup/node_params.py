@@ -10,8 +10,12 @@ from mfi_common.param_spec import ParamSpec
 #: Default recording: every topic of the graph but the start-up barrier (its latched heartbeats
 #: are start-up chatter, not run data).
 DEFAULT_TOPICS = [name for name in bags.TOPIC_TYPES if name != topics.READY]
-#: Topics a run may lack: recorded when present, not waited for.
-DEFAULT_OPTIONAL = [topics.SETPOINT]
+#: Topics a run may lack: recorded when present, not waited for. The position setpoint and the
+#: mocap streams exist only in graphs with a position controller or the mocap node; when they do,
+#: no sample is lost all the same, because their publishers wait for the recorder's subscription
+#: (expected_subscribers) before the plant starts.
+DEFAULT_OPTIONAL = [topics.SETPOINT, topics.POSITION_SETPOINT, topics.MOCAP_POSE,
+                    topics.MOCAP_TWIST, topics.MOCAP_WINGBEAT]
 #: Default segment period [s of sim time]: 75 wingbeats at the nominal 150 Hz. A SIGKILL loses at
 #: most two periods, 150 wingbeats: about 0.2 s of wall time at the lockstep speed target
 #: (750 wingbeats/s), and bounded by DEFAULT_FLUSH_WALL_PERIOD_S in slower runs.

@@ -78,6 +78,8 @@ _STREAM_QOS = {
     topics.READY: qos.READY_QOS,
     topics.TRUTH_POSE: qos.VIEW_QOS,
     topics.TRUTH_TWIST: qos.VIEW_QOS,
+    topics.MOCAP_POSE: qos.MOCAP_QOS,
+    topics.MOCAP_TWIST: qos.MOCAP_QOS,
 }
 
 

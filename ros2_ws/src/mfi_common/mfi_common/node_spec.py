@@ -24,6 +24,10 @@ class NodeSpec:
     subscribes: tuple[str, ...] = ()
     #: Takes the run's `seed` parameter (noise or excitation streams).
     seeded: bool = False
+    #: Topics it publishes once per plant wingbeat, in answer to it (mfi_common.topics
+    #: ANSWER_TOPICS): the launcher has the time owner's liveness watch listen to those of the
+    #: graph's nodes.
+    answers: tuple[str, ...] = ()
     #: Publishes /clock and ends the run when done: no use_sim_time, waits for every other node.
     owns_time: bool = False
     #: The simulated plant: takes the run's mode, length and initial condition.

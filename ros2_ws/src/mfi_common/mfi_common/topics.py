@@ -25,6 +25,9 @@ MOCAP_WINGBEAT = 'mfi/mocap/wingbeat'  # mfi_msgs/MocapWingbeat, one wingbeat's 
 RESET = 'mfi/plant/reset'  # mfi_msgs/srv/ResetPlant
 
 SENSOR_TOPICS = (OCELLI, COMPASS, HALTERES)
+#: Every topic published once per plant wingbeat in answer to it, which the time owner's
+#: liveness watch can listen to (the sensors; the mocap's bundle when the graph has the mocap).
+ANSWER_TOPICS = (*SENSOR_TOPICS, MOCAP_WINGBEAT)
 
 #: Message type of every topic above (the names are relative; lookups strip '/').
 TOPIC_TYPES: Mapping[str, str] = {

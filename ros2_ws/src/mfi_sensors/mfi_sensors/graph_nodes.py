@@ -8,15 +8,15 @@ from .node_params import COMPASS_PARAMS, HALTERES_PARAMS, MOCAP_PARAMS, OCELLI_P
 
 NODES = (
     NodeSpec('mfi_sensors', 'ocelli_node', 'mfi_sensors.ocelli_node:OcelliNode',
-             subscribes=(topics.PLANT_WINGBEAT,), seeded=True,
+             subscribes=(topics.PLANT_WINGBEAT,), answers=(topics.OCELLI,), seeded=True,
              params=(*OCELLI_PARAMS, EXPECTED_SUBSCRIBERS)),
     NodeSpec('mfi_sensors', 'compass_node', 'mfi_sensors.compass_node:CompassNode',
-             subscribes=(topics.PLANT_WINGBEAT,), seeded=True,
+             subscribes=(topics.PLANT_WINGBEAT,), answers=(topics.COMPASS,), seeded=True,
              params=(*COMPASS_PARAMS, EXPECTED_SUBSCRIBERS)),
     NodeSpec('mfi_sensors', 'halteres_node', 'mfi_sensors.halteres_node:HalteresNode',
-             subscribes=(topics.PLANT_WINGBEAT,), seeded=True,
+             subscribes=(topics.PLANT_WINGBEAT,), answers=(topics.HALTERES,), seeded=True,
              params=(*HALTERES_PARAMS, EXPECTED_SUBSCRIBERS)),
     NodeSpec('mfi_sensors', 'mocap_node', 'mfi_sensors.mocap_node:MocapNode',
-             subscribes=(topics.PLANT_WINGBEAT,), seeded=True,
+             subscribes=(topics.PLANT_WINGBEAT,), answers=(topics.MOCAP_WINGBEAT,), seeded=True,
              params=(*MOCAP_PARAMS, EXPECTED_SUBSCRIBERS)),
 )

@@ -102,6 +102,13 @@ class MocapNode(Node):
         self.dropped += r.dropped
         self._last_key, self._last_out = key, out
 
+    def destroy_node(self) -> None:
+        self.get_logger().info(
+            f'mocap: {self.published} wingbeats, {self.samples} samples released, '
+            f'{self.dropped} dropped; {self.rejected} plant messages rejected '
+            f'({self.no_position} without position)')
+        super().destroy_node()
+
     def _reject(self, msg: PlantWingbeat, err: Exception) -> None:
         self.rejected += 1
         text = (f'rejected plant message {msg.wingbeat_index} ({self.rejected} so far, '

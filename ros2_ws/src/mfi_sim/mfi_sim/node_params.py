@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+from mfi_common import topics
 from mfi_common.param_spec import ParamSpec
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_sim.params import NumericsParams
@@ -40,6 +41,9 @@ PLANT_PARAMS = (
               "flight) or 'rest' (the thorax start-up transient kicks the body).",
               choices=('steady', 'rest')),
     ParamSpec('wait_for', [''], 'Nodes that must report ready before wingbeat -1.'),
+    ParamSpec('watch_topics', list(topics.SENSOR_TOPICS),
+              'Answer topics the liveness watch listens to (the launcher: those of the graph).',
+              choices=topics.ANSWER_TOPICS),
     ParamSpec('liveness_timeout_s', 5.0,
               'Lockstep: end the run if no command for this long [s, wall].',
               low=0.05, high=3600.0),

@@ -24,7 +24,7 @@ from mfi_common.ros import qos
 from mfi_common.ros.barrier import ReadyBarrier, steady_clock
 from mfi_common.ros.params import ParameterError, declare_all
 from mfi_common.ros.runner import main_for
-from mfi_common.ros.sensor_watch import SENSOR_TYPES, SensorWatch
+from mfi_common.ros.sensor_watch import SensorWatch
 from mfi_common.rotation import euler_from_matrix, matrix_from_euler
 from mfi_msgs.msg import KinematicCommand, PlantWingbeat, ThoraxWingbeat, TruthState
 from mfi_msgs.srv import ResetPlant
@@ -60,6 +60,7 @@ class PlantNode(Node):
         self.initial_omega = p['initial.angular_velocity']
         self.initial_thorax = p['initial.thorax']
         self.wait_for = p['wait_for']
+        self.watch_topics = tuple(dict.fromkeys(p['watch_topics']))
         self.liveness_timeout_s = p['liveness_timeout_s']
         self.startup_timeout_s = p['startup_timeout_s']
         self.publish_truth = p['publish_truth']
@@ -80,7 +81,7 @@ class PlantNode(Node):
         self.done_code: int | None = None
         self.steady = steady_clock()
         self.stepper: Stepper[command.KinematicCommand] = Stepper(SteppingConfig(
-            tuple(SENSOR_TYPES), topics.COMMAND, self.mode, self.num_wingbeats,
+            self.watch_topics, topics.COMMAND, self.mode, self.num_wingbeats,
             self.liveness_timeout_s, self.startup_timeout_s), self._now(),
             command.KinematicCommand(frequency_hz=self.hold_frequency_hz))  # late, none came
         self.stats = self.stepper.stats  # counters, for the final log and the tests
@@ -95,7 +96,7 @@ class PlantNode(Node):
         self._truth_pubs = (self.truth_pub, self.pose_pub, self.twist_pub)
         self.create_subscription(
             KinematicCommand, topics.COMMAND, self._on_command, qos.WINGBEAT_QOS)
-        self.watch = SensorWatch(self, self.stepper.reading)
+        self.watch = SensorWatch(self, self.stepper.reading, self.watch_topics)
         self._last_wingbeat_msg: PlantWingbeat | None = None  # what a repeat publishes
         self.create_service(ResetPlant, topics.RESET, self._on_reset)
         # Before the hold: the sensors' input needs a subscriber, the others what is expected.

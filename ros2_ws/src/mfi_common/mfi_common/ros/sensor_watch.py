@@ -1,7 +1,8 @@
 """The liveness watch of the node that owns time (the plant, or a hardware driver), ROS side:
-subscriptions to the sensor topics that exist only while a command is late (three subscriptions
-fewer on the per-wingbeat path). mfi_sim.stepping decides when to start and end the watch and
-hears what it sees; this names the nodes behind a topic."""
+subscriptions to the answer topics (the sensors', and the mocap's bundle when the graph has the
+mocap node: the owner's `watch_topics`) that exist only while a command is late (no
+subscriptions on the per-wingbeat path). mfi_sim.stepping decides when to start and end the watch
+and hears what it sees; this names the nodes behind a topic."""
 
 from __future__ import annotations
 
@@ -11,27 +12,31 @@ from rclpy.node import Node
 
 from mfi_common import topics
 from mfi_common.ros import qos
-from mfi_msgs.msg import CompassReading, HalteresReading, OcelliReading
+from mfi_msgs.msg import CompassReading, HalteresReading, MocapWingbeat, OcelliReading
 
 SENSOR_TYPES = {topics.OCELLI: OcelliReading, topics.COMPASS: CompassReading,
                 topics.HALTERES: HalteresReading}
+#: The message type of every topic the watch can listen to (mfi_common.topics.ANSWER_TOPICS).
+ANSWER_TYPES = {**SENSOR_TYPES, topics.MOCAP_WINGBEAT: MocapWingbeat}
 
 
 class SensorWatch:
     """`on_reading(topic, wingbeat_index)` for every reading seen while the watch is on."""
 
-    def __init__(self, node: Node, on_reading: Callable[[str, int], None]) -> None:
+    def __init__(self, node: Node, on_reading: Callable[[str, int], None],
+                 watched: Iterable[str] = topics.SENSOR_TOPICS) -> None:
         self._node = node
         self._on_reading = on_reading
+        self._types = {name: ANSWER_TYPES[name] for name in watched}
         self._subs: list = []
 
     def set(self, on: bool) -> None:
-        """Subscribe to the sensor topics, or drop those subscriptions."""
+        """Subscribe to the watched topics, or drop those subscriptions."""
         for sub in self._subs:
             self._node.destroy_subscription(sub)
         self._subs = [self._node.create_subscription(
             cls, name, lambda msg, name=name: self._on_reading(name, int(msg.wingbeat_index)),
-            qos.WINGBEAT_QOS) for name, cls in SENSOR_TYPES.items()] if on else []
+            qos.WINGBEAT_QOS) for name, cls in self._types.items()] if on else []
 
     @property
     def matched(self) -> bool:
