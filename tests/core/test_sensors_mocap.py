@@ -225,13 +225,18 @@ def test_velocity_lag_on_constant_acceleration_is_the_closed_form(cutoff_hz) -> 
 
 
 def test_default_velocity_lag_and_noise() -> None:
-    """The documented defaults: 8.0 ms of lag; ~0.012 m/s of velocity noise (median of seeds)."""
-    assert MocapConfig().ramp_lag_s() == pytest.approx(8.0e-3, abs=0.05e-3)
+    """The documented defaults: 8.0 ms of lag; velocity noise (a sigma_p / dt) sqrt(2 / (2 - a))
+    = 0.0118 m/s (the filtered difference of white noise), each seed within 4%."""
+    config = MocapConfig()
+    assert config.ramp_lag_s() == pytest.approx(8.0e-3, abs=0.05e-3)
+    expected = config.velocity_noise_std()
+    assert expected == pytest.approx(0.0118, abs=0.00005)
     stds = []
     for seed in SEEDS:
-        r = long_step(Mocap(MocapConfig(latency_s=0.0), np.random.default_rng(seed)), 10.0)
-        stds.append(r.velocity[100:].std())
-    assert 0.008 < np.median(stds) < 0.016
+        r = long_step(Mocap(MocapConfig(latency_s=0.0), np.random.default_rng(seed)), 20.0)
+        stds.append(float(r.velocity[100:].std()))
+    assert all(abs(s / expected - 1) < 0.04 for s in stds), stds
+    assert abs(np.median(stds) / expected - 1) < 0.02
 
 
 def test_estimator_alone_starts_invalid_and_ignores_a_repeated_time() -> None:

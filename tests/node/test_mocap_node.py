@@ -265,3 +265,32 @@ def test_the_plants_liveness_watch_names_a_silent_mocap() -> None:
         finally:
             for node in nodes:
                 node.destroy_node()
+
+
+def test_pose_and_bundle_readers_round_trip_and_reject_bad_messages() -> None:
+    """conversions: what the position controller reads, checked like every other message."""
+    R = matrix_from_euler(0.3, -0.2, 2.5)
+    t_ns, pos, q = conv.pose_from_msg(conv.mocap_pose_msg(123_456_789, [1.0, -2.0, 0.5], R))
+    assert t_ns == 123_456_789 and pos.tolist() == [1.0, -2.0, 0.5]
+    np.testing.assert_allclose(_matrix(q), R, atol=1e-12)
+    bad = conv.mocap_pose_msg(0, [0.0, 0.0, 0.0], R)
+    bad.pose.orientation.w = 2.0
+    with pytest.raises(conv.MessageError, match='unit quaternion'):
+        conv.pose_from_msg(bad)
+    bad.pose.orientation.w, bad.pose.position.y = 1.0, math.nan
+    with pytest.raises(conv.MessageError, match='non-finite'):
+        conv.pose_from_msg(bad)
+    rots = np.stack([R, R.T])
+    msg = conv.mocap_wingbeat_msg(4, 33_333_333, [30_000_000, 32_000_000],
+                                  np.array([[1.0, 2, 3], [4, 5, 6]]), rots, [0.1, 0.2, 0.3],
+                                  True, 1)
+    b = conv.mocap_samples_from_msg(msg)
+    assert (b.index, b.end_ns, b.dropped, b.velocity_valid) == (4, 33_333_333, 1, True)
+    np.testing.assert_array_equal(b.t_s, [0.03, 0.032])
+    np.testing.assert_allclose([_matrix(x) for x in b.orientation], rots, atol=1e-12)
+    empty = conv.mocap_samples_from_msg(conv.mocap_wingbeat_msg(
+        -1, 0, [], np.empty((0, 3)), np.empty((0, 3, 3)), np.zeros(3), False, 0))
+    assert empty.position.shape == (0, 3) and empty.orientation.shape == (0, 4)
+    msg.position = array.array('d', list(msg.position)[:-1])
+    with pytest.raises(conv.MessageError, match='sizes inconsistent'):
+        conv.mocap_samples_from_msg(msg)

@@ -32,7 +32,9 @@ dt_j is the actual spacing, so a dropout widens one difference and the law stays
 constant velocity. On a constant acceleration ``acc`` the estimate lags the velocity at t_j by
 ``tau = dt / 2 + dt (1 - a) / a`` (dt/2 from the difference, the rest from the filter; ~ 1/(2 pi
 f_c) for dt << 1/f_c): ``v_j -> v(t_j) - acc tau``. With the defaults tau = 8.0 ms (1.2
-wingbeats). Noise: the difference turns sigma_p into about sqrt(2) sigma_p / dt before the filter.
+wingbeats). Noise: on white position noise sigma_p at a steady spacing dt the estimate's noise is
+``sigma_v = (a sigma_p / dt) sqrt(2 / (2 - a))`` per axis (the difference's sqrt(2) sigma_p / dt,
+low-passed): 0.0118 m/s with the defaults.
 """
 
 from __future__ import annotations
@@ -149,6 +151,14 @@ class MocapConfig:
         dt = 1.0 / self.rate_hz if dt_s is None else float(dt_s)
         a = -math.expm1(-2.0 * math.pi * self.velocity_cutoff_hz * dt)
         return dt / 2.0 + dt * (1.0 - a) / a
+
+
+    def velocity_noise_std(self, dt_s: float | None = None) -> float:
+        """Noise [m/s rms per axis] of the velocity estimate on white position noise at spacing
+        dt_s (default 1 / rate_hz): ``(a sigma_p / dt) sqrt(2 / (2 - a))``."""
+        dt = 1.0 / self.rate_hz if dt_s is None else float(dt_s)
+        a = -math.expm1(-2.0 * math.pi * self.velocity_cutoff_hz * dt)
+        return a * self.position_noise_m / dt * math.sqrt(2.0 / (2.0 - a))
 
 
 class VelocityEstimator:

@@ -74,7 +74,7 @@ class MocapNode(Node):
             f'mocap: {config.rate_hz:g} Hz, latency {config.latency_s * 1e3:g} ms, noise '
             f'{config.position_noise_m * 1e3:g} mm / {config.orientation_noise_rad:g} rad, '
             f'lost fraction {config.lost_fraction:.3g}, velocity lag '
-            f'{config.ramp_lag_s() * 1e3:.3g} ms')
+            f'{config.ramp_lag_s() * 1e3:.3g} ms and noise {config.velocity_noise_std():.3g} m/s')
 
     def _on_wingbeat(self, msg: PlantWingbeat) -> None:
         key = (int(msg.wingbeat_index), conv.time_ns(msg.header.stamp), bytes(msg.rotation),
