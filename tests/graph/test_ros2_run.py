@@ -30,6 +30,7 @@ BAD_PARAMETER = {
     ('mfi_sensors', 'ocelli_node'): ('elevation_rad:=2.0', ['elevation_rad', '1.5708']),
     ('mfi_sensors', 'compass_node'): ('field_T:=1.0', ['field_T', '0.001']),
     ('mfi_sensors', 'halteres_node'): ('model:=bogus', ['model', 'coriolis']),
+    ('mfi_sensors', 'mocap_node'): ('latency_s:=2.0', ['latency_s', '[0, 1]']),
     ('mfi_control', 'excitation_node'): ('hold_wingbeats:=0', ['hold_wingbeats', '[1']),
     ('mfi_control', 'controller_node'): ('r_diag:=[1.0,2.0,0.0]', ['r_diag', '1e-12']),
 }

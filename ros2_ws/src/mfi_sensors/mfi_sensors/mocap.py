@@ -251,11 +251,11 @@ class Mocap:
             (time went back without a reset).
         """
         t, p, Rs = self._check(start_ns, end_ns, t_s, position, R)
-        lower = start_ns if self._end_ns is None else max(start_ns, self._end_ns)
         if self._end_ns is not None and start_ns < self._end_ns:
             raise SensorInputError(f'wingbeat starts at {start_ns} ns, before the previous end '
                                    f'{self._end_ns} ns (a new flight needs a reset)')
-        grid = self._grid(lower, end_ns)
+        # A gap after the previous end (a wingbeat never seen) is not measured.
+        grid = self._grid(start_ns, end_ns)
         if grid.size:
             self._measure(grid, t, p, Rs)
         self._end_ns = int(end_ns)
