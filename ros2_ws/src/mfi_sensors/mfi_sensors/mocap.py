@@ -81,6 +81,9 @@ MAX_DROPOUT_PROBABILITY = 0.99
 #: Samples lost per dropout event [-]: 1 (isolated losses); longer for occlusion bursts.
 DEFAULT_DROPOUT_BURST = 1
 MAX_DROPOUT_BURST = 100_000
+#: How far a wingbeat's start may precede the previous end [ns] and count as continuous: the
+#: message carries the start in float seconds (rounding ~1e-16 relative), far under a fine step.
+START_TOLERANCE_NS = 1_000
 #: Velocity low-pass cutoff [Hz]: 20 Hz lags 8 ms (1.2 wingbeats) at the default rate, well inside
 #: a position loop of a few Hz, and cuts the differenced noise (0.07 m/s rms raw) to ~0.01 m/s.
 DEFAULT_VELOCITY_CUTOFF_HZ = 20.0
@@ -251,11 +254,13 @@ class Mocap:
             (time went back without a reset).
         """
         t, p, Rs = self._check(start_ns, end_ns, t_s, position, R)
-        if self._end_ns is not None and start_ns < self._end_ns:
-            raise SensorInputError(f'wingbeat starts at {start_ns} ns, before the previous end '
-                                   f'{self._end_ns} ns (a new flight needs a reset)')
-        # A gap after the previous end (a wingbeat never seen) is not measured.
-        grid = self._grid(start_ns, end_ns)
+        lower = int(start_ns)
+        if self._end_ns is not None:
+            if lower < self._end_ns - START_TOLERANCE_NS:
+                raise SensorInputError(f'wingbeat starts at {start_ns} ns, before the previous '
+                                       f'end {self._end_ns} ns (a new flight needs a reset)')
+            lower = max(lower, self._end_ns)  # a gap (a wingbeat never seen) is not measured
+        grid = self._grid(lower, end_ns)
         if grid.size:
             self._measure(grid, t, p, Rs)
         self._end_ns = int(end_ns)
