@@ -53,3 +53,24 @@ def test_a_perturbed_insect_re_flown_through_the_graph_matches_the_batch(tmp_pat
                               sensor_gain=0, noise_factor=1.0, model=False)
     _, nominal = fly_maneuver(m, [SEED], load_model(SHIPPED_MODEL), none)
     assert np.max(np.abs(nominal.truth[0, :, :3] - batch.truth[0, :, :3])) > 100 * ANGLE_TOL_RAD
+
+
+def test_integral_action_re_flown_through_the_graph_matches_the_batch(tmp_path):
+    # The controller node's integral_q_diag parameter (written into the scenario by
+    # Maneuver.with_integral) flies the same law as the batch controller.
+    from mfi_control.lqr import INTEGRAL_ON_Q_DIAG
+
+    plain = replace(Maneuver.from_scenario(ROOT / 'scenarios' / 'hover_noise.yaml'),
+                    n_wingbeats=N_WINGBEATS)
+    m = plain.with_integral(INTEGRAL_ON_Q_DIAG)
+    _, batch = fly_maneuver(m, [SEED], load_model(SHIPPED_MODEL))
+    scenario, model = perturbed_scenario(m, SEED, SHIPPED_MODEL, tmp_path / 'files')
+    metrics = fly(scenario, tmp_path / 'run', model, [f'run.num_wingbeats={N_WINGBEATS}'],
+                  log=lambda *a: None)
+    rec = load_record(metrics['bag'])
+    err = np.abs(rec.truth[:, :3] - batch.truth[0, :, :3])
+    assert np.max(err) < ANGLE_TOL_RAD, np.max(err)
+    np.testing.assert_allclose(rec.command, batch.u[0], atol=ANGLE_TOL_RAD)
+    # The integral action is on in both: the plain law flies this insect differently.
+    _, off = fly_maneuver(plain, [SEED], load_model(SHIPPED_MODEL))
+    assert np.max(np.abs(off.u[0] - batch.u[0])) > 100 * ANGLE_TOL_RAD
