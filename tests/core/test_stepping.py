@@ -15,7 +15,9 @@ from mfi_sim.errors import PlantConfigError
 from mfi_sim.stepping import (
     Dropped,
     Finish,
+    FlightDone,
     Fly,
+    NoReset,
     NotReady,
     PublishHold,
     Republish,
@@ -342,3 +344,55 @@ def test_a_stall_longer_than_the_timeout_names_the_command_topic() -> None:
     assert silent.topics == (COMMAND,)
     last_fly = max(tt for tt, d in log if isinstance(d, Fly))
     assert 2.0 < t - last_fly <= 2.0 + DT
+
+
+# --- flights: a campaign through one graph ---------------------------------------------------
+
+def test_flights_end_at_their_closing_command_and_a_reset_starts_the_next() -> None:
+    n = 4
+    st = started(config(num_wingbeats=n, num_flights=3))
+    for flight in range(3):
+        for k in range(n):
+            assert flown(st.command(k, k)) == [k]
+        out = st.command(n, n)  # the closing command
+        if flight < 2:
+            assert out == [FlightDone(flight, n)]
+            assert st.command(n, n) == []  # a repeat of it changes nothing
+            assert st.tick(DT * (flight + 1)) == []  # waiting for the reset: no hold retry
+            assert st.reset(DT * (flight + 1)) == [PublishHold(retry=False)]
+        else:
+            assert out == [Finish(n)]
+    assert st.done and st.flights_done == 3
+
+
+def test_a_reset_before_the_closing_command_ends_the_flight_and_the_late_one_is_stale() -> None:
+    n = 3
+    st = started(config(num_wingbeats=n, num_flights=2))
+    for k in range(n):
+        st.command(k, k)
+    assert st.reset(0.0) == [PublishHold(retry=False)]  # the driver saw command n first
+    assert st.flights_done == 1
+    assert st.command(n, n) == []  # the previous flight's closing command, late
+    assert st.stats['stale'] == 1 and st.stats['out_of_order'] == 0
+    for k in range(n):
+        assert flown(st.command(k, k)) == [k]
+    assert st.command(n, n) == [Finish(n)]
+
+
+def test_no_reset_after_a_flight_fails_the_run_after_the_liveness_timeout() -> None:
+    n, timeout = 2, 0.5
+    st = started(config(num_wingbeats=n, num_flights=2, liveness_timeout_s=timeout))
+    for k in range(n):
+        st.command(k, k)
+        st.published(k, 0.0)
+    assert st.command(n, n) == [FlightDone(0, n)]
+    assert st.tick(timeout) == []
+    assert st.tick(timeout + DT) == [NoReset(0, timeout)]
+    assert st.done
+
+
+@pytest.mark.parametrize('kw', [dict(num_flights=0), dict(num_flights=2),
+                                dict(num_flights=2, num_wingbeats=3, mode='paced')])
+def test_flights_need_lockstep_and_a_length(kw) -> None:
+    with pytest.raises(PlantConfigError, match='num_flights'):
+        config(**kw)

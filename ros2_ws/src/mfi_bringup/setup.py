@@ -27,6 +27,7 @@ setup(
         'console_scripts': [
             'recorder_node = mfi_bringup.recorder_node:main',
             'bag_replay_node = mfi_bringup.bag_replay_node:main',
+            'flight_driver_node = mfi_bringup.flight_driver_node:main',
         ],
     },
 )

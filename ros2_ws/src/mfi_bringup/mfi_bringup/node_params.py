@@ -71,3 +71,15 @@ BAG_REPLAY_PARAMS = (
               'Nodes whose ready Heartbeat is awaited before the first wingbeat.'),
     ParamSpec('compare_commands', True, "Compare received commands with the bag's."),
 )
+
+# ------------------------------------------------------------------------------ flight driver
+#: Numbers per flight of `resets`: roll, pitch, yaw [rad], body rates x, y, z [rad/s].
+RESET_ROW = 6
+FLIGHT_DRIVER_PARAMS = (
+    ParamSpec('num_wingbeats', 1, "Wingbeats per flight: command index num_wingbeats (the "
+              "plant's num_wingbeats) closes a flight.", low=1, high=10_000_000),
+    ParamSpec('resets', [0.0] * RESET_ROW,
+              'Initial state of flight 1, 2, ...: flat rows of (roll, pitch, yaw [rad], w_x, '
+              'w_y, w_z [rad/s, body]); flight 0 starts from the plant\'s initial.* parameters.'),
+    ParamSpec('reset_thorax', True, "Reset: the plant's initial.thorax again (else keep it)."),
+)

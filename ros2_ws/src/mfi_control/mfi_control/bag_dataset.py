@@ -11,6 +11,14 @@ the plant flies in wingbeat k + 1. So u(k) of Eq. 12 is the command of index k +
   readings) is kept as ``next_command`` when it was recorded;
 * truth(k): mfi/truth/state mean_state, when the bag has it (validation against truth).
 
+Flights: a bag of a campaign flown through one graph (mfi_bringup.campaign_graph) holds several
+experiments, one per flight of the plant (a plant reset between two). Sim time never goes back
+across a reset, so each topic's messages are in flight order in the bag, and a flight starts
+wherever a topic's wingbeat index goes back (its hold, index -1, or wingbeat 0 after the last
+wingbeat of the previous flight). :func:`load_flights` cuts every topic there and gives one record
+per flight; the topics must agree on the number of flights. Flights of at least two wingbeats are
+told apart on every topic. A bag of one run is a bag of one flight.
+
 Repeated messages of one index (the plant's hello retry of the hold, re-sent identical replies)
 are collapsed to the first. A list of bags holds each experiment once: a bag given twice (by path
 or as a copy with the same recording) is refused. Errors (:class:`BagDatasetError` and the
@@ -40,6 +48,8 @@ __all__ = [
     'BagDatasetError',
     'load_bag',
     'load_bags',
+    'load_flights',
+    'split_flights',
 ]
 
 OCELLI_TOPIC = topics.OCELLI
@@ -111,24 +121,34 @@ def _check_contiguous(indices: Sequence[int], topic: str, path: Path) -> None:
         )
 
 
-def load_bag(path: str | Path, require_truth: bool = False) -> ExperimentRecord:
-    """Read one experiment bag into an ExperimentRecord (see the module docstring).
+def split_flights(items: Sequence[tuple[int, object]]) -> list[list[tuple[int, object]]]:
+    """One topic's (stamp, message) list, in bag order, cut where the wingbeat index goes back
+    (a plant reset: the next flight)."""
+    flights: list[list[tuple[int, object]]] = []
+    last: int | None = None
+    for item in items:
+        k = int(item[1].wingbeat_index)
+        if last is None or k < last:
+            flights.append([])
+        flights[-1].append(item)
+        last = k
+    return flights
 
-    Parameters
-    ----------
-    path : bag directory (rosbag2, mcap or sqlite3)
-    require_truth : bool
-        Raise if the bag has no mfi/truth/state.
+
+def load_flights(path: str | Path, require_truth: bool = False) -> list[ExperimentRecord]:
+    """Read a bag into one ExperimentRecord per flight (see the module docstring); a bag of one
+    flight gives one record named by its path, else 'PATH flight N'.
 
     Raises
     ------
     BagDatasetError
-        Not a bag, or a needed topic missing (named, with the topics the bag has).
+        Not a bag, a needed topic missing (named, with the topics the bag has), or topics that
+        disagree on the number of flights.
     IndexGapError
         A gap in the wingbeat index of a topic, or the sensors and commands covering different
         wingbeats.
     InsufficientDataError
-        Fewer than :data:`MIN_WINGBEATS` complete wingbeats.
+        A flight with fewer than :data:`MIN_WINGBEATS` complete wingbeats.
     """
     from mfi_common import bags
 
@@ -142,36 +162,56 @@ def load_bag(path: str | Path, require_truth: bool = False) -> ExperimentRecord:
             f'{sorted(have)} (record the sensors, the command'
             f'{" and the truth" if require_truth else ""})'
         )
-    names = [have[t] for t in REQUIRED_TOPICS]
-    with_truth = TRUTH_TOPIC in have
-    if with_truth:
-        names.append(have[TRUTH_TOPIC])
+    used = list(REQUIRED_TOPICS) + ([TRUTH_TOPIC] if TRUTH_TOPIC in have else [])
     try:
-        raw = bags.read_messages(path, names)
+        raw = bags.read_messages(path, [have[t] for t in used])
     except bags.BagError as err:
         raise BagDatasetError(str(err)) from err
-    msgs = {t: _by_index(raw[have[t]], t, path) for t in REQUIRED_TOPICS}
-    if with_truth:
-        msgs[TRUTH_TOPIC] = _by_index(raw[have[TRUTH_TOPIC]], TRUTH_TOPIC, path)
+    flights = {t: split_flights(raw[have[t]]) for t in used}
+    counts = {t: len(f) for t, f in flights.items()}
+    n = max(1, *counts.values())
+    if any(c not in (0, n) for c in counts.values()):
+        raise BagDatasetError(f'{path}: the topics disagree on the number of flights (plant '
+                              f'resets): {counts}; the bag is incomplete or mixed')
+    for t in used:  # a topic with no message: empty in every flight (refused per flight below)
+        flights[t] = flights[t] or [[] for _ in range(n)]
+    return [_record(path, str(path) if n == 1 else f'{path} flight {i}',
+                    {t: flights[t][i] for t in used}, require_truth) for i in range(n)]
+
+
+def load_bag(path: str | Path, require_truth: bool = False) -> ExperimentRecord:
+    """Read a bag of one experiment (one flight) into an ExperimentRecord; BagDatasetError if it
+    holds several (read those with :func:`load_flights`). Raises as :func:`load_flights`."""
+    records = load_flights(path, require_truth)
+    if len(records) != 1:
+        raise BagDatasetError(f'{path}: {len(records)} flights in one bag; load_flights reads '
+                              'each')
+    return records[0]
+
+
+def _record(path: Path, name: str, raw: dict[str, list], require_truth: bool) -> ExperimentRecord:
+    """One flight's messages per topic (bag order) as an ExperimentRecord named `name`."""
+    where = Path(name)
+    msgs = {t: _by_index(items, t, where) for t, items in raw.items()}
     for topic, by_k in msgs.items():
-        _check_contiguous(list(by_k), topic, path)
+        _check_contiguous(list(by_k), topic, where)
     n_sensor = {t: len(msgs[t]) for t in SENSOR_TOPICS}
     K = min(n_sensor.values())
     if max(n_sensor.values()) - K > 1:
         raise IndexGapError(
-            f'{path}: the sensor topics cover different wingbeats: {n_sensor} (a sensor stopped '
+            f'{name}: the sensor topics cover different wingbeats: {n_sensor} (a sensor stopped '
             'early)'
         )
     n_cmd = len(msgs[COMMAND_TOPIC])
     if n_cmd < K:
         # The command of wingbeat k is flown before its readings exist: it must be there.
         raise IndexGapError(
-            f'{path}: {COMMAND_TOPIC} has {n_cmd} wingbeats but the sensors {K}: commands of '
+            f'{name}: {COMMAND_TOPIC} has {n_cmd} wingbeats but the sensors {K}: commands of '
             f'wingbeats {list(range(n_cmd, K))[:10]} missing'
         )
     if K < MIN_WINGBEATS:
         raise InsufficientDataError(
-            f'{path}: too few samples: {K} complete wingbeat(s) of sensor readings, need at '
+            f'{name}: too few samples: {K} complete wingbeat(s) of sensor readings, need at '
             f'least {MIN_WINGBEATS} for one (y(k), u(k), y(k+1)) triple'
         )
     oc, co, ha, cm = (msgs[t] for t in REQUIRED_TOPICS)
@@ -187,19 +227,20 @@ def load_bag(path: str | Path, require_truth: bool = False) -> ExperimentRecord:
         u = cm[K]
         nxt = np.array([u.gamma, u.alpha_l, u.alpha_r], dtype=float)
     truth = None
-    if with_truth:
+    if TRUTH_TOPIC in msgs:
         tr = msgs[TRUTH_TOPIC]
         if len(tr) >= K:
             truth = np.array([np.asarray(tr[k].mean_state, dtype=float) for k in range(K)])
         elif require_truth:
-            raise IndexGapError(f'{path}: {TRUTH_TOPIC} has {len(tr)} wingbeats, sensors {K}')
+            raise IndexGapError(f'{name}: {TRUTH_TOPIC} has {len(tr)} wingbeats, sensors {K}')
     return ExperimentRecord(
-        name=str(path), index=np.arange(K), y=y, flown=flown, next_command=nxt, truth=truth
+        name=name, index=np.arange(K), y=y, flown=flown, next_command=nxt, truth=truth
     )
 
 
 def load_bags(paths: Sequence[str | Path], require_truth: bool = False) -> list[ExperimentRecord]:
-    """:func:`load_bag` of each path (in order); BagDatasetError if a bag comes twice."""
+    """:func:`load_flights` of each path (in order, flights in order); BagDatasetError if a bag
+    comes twice."""
     if not paths:
         raise BagDatasetError('no bags given')
     seen: dict[Path, str] = {}
@@ -209,7 +250,7 @@ def load_bags(paths: Sequence[str | Path], require_truth: bool = False) -> list[
             raise BagDatasetError(f'{p}: bag given twice (also as {seen[key]}); each experiment '
                                   'counts once')
         seen[key] = str(p)
-    records = [load_bag(p, require_truth) for p in paths]
+    records = [r for p in paths for r in load_flights(p, require_truth)]
     recordings: dict[bytes, str] = {}
     for r in records:
         key = r.y.tobytes() + r.flown.tobytes()

@@ -18,6 +18,8 @@ MAX_SEED = 2**31 - 1
 KINDS = ('random', 'schedule')
 #: Entries of one schedule row: (wingbeat, gamma, alpha_l, alpha_r).
 SCHEDULE_ROW = 4
+#: `schedule_flights` meaning: the one schedule serves every flight.
+ONE_SCHEDULE = 0
 
 #: Both command sources (mfi_control.command_source).
 COMMAND_SOURCE_PARAMS = (
@@ -42,6 +44,9 @@ EXCITATION_PARAMS = (
     ParamSpec('seed', _EXC.seed, 'Random: seed of the random process.', low=0, high=MAX_SEED),
     ParamSpec('schedule', [0.0] * SCHEDULE_ROW,
               'Schedule: flat list of (wingbeat, gamma, alpha_l, alpha_r) rows.'),
+    ParamSpec('schedule_flights', [ONE_SCHEDULE],
+              'Schedule: rows of flight 0, 1, ... in order (a flight starts at each plant reset, '
+              'mfi_control.sensor_sync); [0]: one schedule for every flight.', low=0),
 )
 
 CONTROLLER_PARAMS = (

@@ -3,6 +3,12 @@
 Controllers (the LQR and the excitation stand-in) act once per wingbeat on the readings of wingbeat
 k, producing the command for wingbeat k+1. Readings carry their wingbeat index, so arrival order
 between topics does not matter; a malformed or non-finite reading is rejected, logged and counted.
+
+Flights (a campaign through one graph, mfi_sim.stepping): a plant reset shows on each sensor
+topic as its wingbeat index going back (every topic has one publisher, in order). Each topic's
+readings are counted into flights that way, and only readings of one flight and one wingbeat are
+combined; `flight` is the flight of the last complete set. An incomplete set of an earlier flight
+(a hold answer repeated after the others) is dropped when a later flight's set completes.
 """
 
 from __future__ import annotations
@@ -34,7 +40,9 @@ class SensorSync:
                  on_measurement: Callable[[int, int, np.ndarray, Readings], None]) -> None:
         self._node = node
         self._on = on_measurement
-        self._pending: dict[int, dict[str, object]] = {}
+        self._pending: dict[tuple[int, int], dict[str, object]] = {}  # (flight, index) -> set
+        self._last: dict[str, tuple[int, int]] = {}  # per sensor: (flight, index) of the last
+        self.flight = 0
         self.rejected = 0
         self.subscriptions = [
             node.create_subscription(cls, topic, lambda m, key=key: self._add(key, m),
@@ -45,17 +53,26 @@ class SensorSync:
         ]
 
     def _add(self, key: str, msg) -> None:
-        slot = self._pending.setdefault(int(msg.wingbeat_index), {})
+        index = int(msg.wingbeat_index)
+        flight, last = self._last.get(key, (0, None))
+        if last is not None and index < last:
+            flight += 1
+        self._last[key] = (flight, index)
+        slot = self._pending.setdefault((flight, index), {})
         slot[key] = msg
         if len(slot) < 3:
             if len(self._pending) > MAX_PENDING_WINGBEATS:
                 oldest = min(self._pending)
-                self._node.get_logger().warn(f'dropping incomplete wingbeat {oldest}: have '
+                self._node.get_logger().warn(f'dropping incomplete wingbeat {oldest[1]} of '
+                                             f'flight {oldest[0]}: have '
                                              f'{sorted(self._pending[oldest])}')
                 del self._pending[oldest]
             return
-        index = int(msg.wingbeat_index)
-        del self._pending[index]
+        del self._pending[(flight, index)]
+        if flight > self.flight:
+            for old in [k for k in self._pending if k[0] < flight]:
+                del self._pending[old]
+            self.flight = flight
         try:
             y = conv.measurement_from_msgs(slot['ocelli'], slot['compass'], slot['halteres'])
         except conv.MessageError as err:

@@ -17,6 +17,13 @@ MAX_SEED = 2**31 - 1
 
 SEED = ParamSpec('seed', 0, 'Seed of the noise generator (repeatable runs).', low=0,
                  high=MAX_SEED)
+#: No per-flight seeds: one noise stream from `seed` over every flight.
+NO_FLIGHT_SEEDS = -1
+FLIGHT_SEEDS = ParamSpec(
+    'flight_seeds', [NO_FLIGHT_SEEDS],
+    'Noise seed of flight n = 0, 1, ... (a flight starts at the pre-flight hold after a plant '
+    'reset, seen as the wingbeat index going back); [-1]: one stream from seed over all flights.',
+    low=NO_FLIGHT_SEEDS, high=MAX_SEED)
 
 
 def noise_params(default: NoiseModel, unit: str) -> tuple[ParamSpec, ...]:
@@ -37,6 +44,7 @@ def noise_params(default: NoiseModel, unit: str) -> tuple[ParamSpec, ...]:
 _OCELLI = OcelliConfig()
 OCELLI_PARAMS = (
     SEED,
+    FLIGHT_SEEDS,
     ParamSpec('elevation_rad', _OCELLI.elevation_rad,
               'Receptor elevation above the body x-y plane [rad].'),
     ParamSpec('acceptance_half_angle_rad', _OCELLI.acceptance_half_angle_rad,
@@ -49,6 +57,7 @@ OCELLI_PARAMS = (
 _COMPASS = CompassConfig()
 COMPASS_PARAMS = (
     SEED,
+    FLIGHT_SEEDS,
     ParamSpec('field_T', _COMPASS.field_T, 'Earth field magnitude [T].'),
     ParamSpec('current_A', _COMPASS.current_A, 'Cantilever current [A].'),
     ParamSpec('length_m', _COMPASS.length_m, 'Cantilever side length [m].'),
@@ -58,6 +67,7 @@ COMPASS_PARAMS = (
 _HALTERES = HalteresConfig()
 HALTERES_PARAMS = (
     SEED,
+    FLIGHT_SEEDS,
     ParamSpec('model', _HALTERES.model, 'Haltere model.', choices=('smoothed', 'coriolis')),
     ParamSpec('gain', [float(g) for g in _HALTERES.gain],
               'Eq. 7 gains k_o1..k_o3 [raw units per rad/s].', length=3),

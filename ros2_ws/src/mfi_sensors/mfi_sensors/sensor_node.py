@@ -6,6 +6,13 @@ A malformed or non-finite plant message is rejected, logged and counted (`reject
 crash.
 Noise comes from a numpy Generator seeded by the `seed` parameter through the same SeedSequence
 spawn as mfi_sensors.suite.SensorSuite, so a node and the batch path draw the same noise.
+
+Flights: a plant reset shows here as the wingbeat index going back (the new pre-flight hold
+follows the last flown wingbeat on the one plant topic, in order). That starts the next flight:
+the repeat cache is cleared and, with `flight_seeds`, the noise stream restarts from the flight's
+seed, as a fresh SensorSuite(seed) does in the batch path. The cores keep nothing else between
+wingbeats (each reading is computed from one wingbeat's samples; noise bias and scale are
+constants), so nothing of one flight reaches the next.
 """
 
 from __future__ import annotations
@@ -22,6 +29,7 @@ from mfi_common.ros.barrier import ReadyReporter
 from mfi_common.ros.params import declare_all
 from mfi_msgs.msg import PlantWingbeat
 from mfi_sensors.errors import SensorInputError
+from mfi_sensors.node_params import NO_FLIGHT_SEEDS
 from mfi_sensors.noise import NoiseModel
 from mfi_sensors.suite import sensor_generator
 
@@ -37,8 +45,13 @@ class SensorNode(Node):
         super().__init__(self.sensor_name, **kwargs)
         self.p = declare_all(self, self.params)
         self.seed = self.p['seed']
+        seeds = self.p['flight_seeds']
+        self.flight_seeds = [] if seeds == [NO_FLIGHT_SEEDS] else seeds
         self.build()
-        self.rng = sensor_generator(self.seed, self.sensor_name)
+        self.flight = 0  # flights seen (plant resets)
+        self._last_index: int | None = None
+        self.rng = sensor_generator(self.flight_seeds[0] if self.flight_seeds else self.seed,
+                                    self.sensor_name)
         self.rejected = 0
         self.published = 0
         # The last reply and what it answered: a repeated plant message (the plant's hello
@@ -62,6 +75,16 @@ class SensorNode(Node):
     def measure(self, samples: conv.WingbeatSamples):  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def _new_flight(self) -> None:
+        """The plant was reset: the next flight starts (see the module docstring)."""
+        self.flight += 1
+        self._last_key = self._last_out = None
+        if self.flight < len(self.flight_seeds):
+            self.rng = sensor_generator(self.flight_seeds[self.flight], self.sensor_name)
+        elif self.flight_seeds:
+            self.get_logger().error(f'flight {self.flight}: flight_seeds has only '
+                                    f'{len(self.flight_seeds)} seeds; the noise stream goes on')
+
     def _on_wingbeat(self, msg: PlantWingbeat) -> None:
         key = (int(msg.wingbeat_index), bytes(msg.rotation))
         if key == self._last_key:
@@ -69,6 +92,9 @@ class SensorNode(Node):
             return
         try:
             samples = conv.samples_from_msg(msg)
+            if self._last_index is not None and samples.index < self._last_index:
+                self._new_flight()
+            self._last_index = samples.index
             out = self.measure(samples)
         except (conv.MessageError, SensorInputError) as err:
             self.rejected += 1

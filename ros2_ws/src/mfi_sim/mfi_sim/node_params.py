@@ -22,6 +22,9 @@ PLANT_PARAMS = (
               low=1e-3, high=1e3),
     ParamSpec('num_wingbeats', 0, 'Wingbeats to fly, then exit 0 (0: until stopped).',
               low=0, high=MAX_WINGBEATS),
+    ParamSpec('num_flights', 1, 'Lockstep: flights of num_wingbeats each, a reset (the reset '
+              'service) between two; exit 0 after the last (mfi_sim.stepping).',
+              low=1, high=MAX_WINGBEATS),
     ParamSpec('steps_per_wingbeat', NumericsParams().steps_per_wingbeat,
               'Fine integration steps per wingbeat.', low=100, high=100_000),
     ParamSpec('frequency_hz', WINGBEAT_FREQUENCY_HZ,

@@ -81,7 +81,7 @@ class PlantNode(Node):
         self.steady = steady_clock()
         self.stepper: Stepper[command.KinematicCommand] = Stepper(SteppingConfig(
             tuple(SENSOR_TYPES), topics.COMMAND, self.mode, self.num_wingbeats,
-            self.liveness_timeout_s, self.startup_timeout_s), self._now(),
+            p['num_flights'], self.liveness_timeout_s, self.startup_timeout_s), self._now(),
             command.KinematicCommand(frequency_hz=self.hold_frequency_hz))  # late, none came
         self.stats = self.stepper.stats  # counters, for the final log and the tests
 
@@ -102,6 +102,7 @@ class PlantNode(Node):
         self.barrier = ReadyBarrier(self, self.wait_for, [(self.wingbeat_pub, 1)] + [
             (p, 0) for p, on in ((self.thorax_pub, self.publish_thorax),
                                  (self.truth_pub, self.publish_truth)) if on])
+        self.end_ns = -round(conv.NS_PER_S / self.hold_frequency_hz)  # the first hold ends at 0
         self._reset_state(self.initial_euler, self.initial_omega, thorax=self.initial_thorax)
         self.create_timer(WATCH_PERIOD_S, self._tick, clock=self.steady)
         if self.mode == 'paced':
@@ -120,7 +121,10 @@ class PlantNode(Node):
         if thorax == 'steady':  # flapping already: start on the orbit with this mean rate
             start = start + orbit_rate_offset(self.plant.config)
         self.plant.reset(R0=R0, omega0_rad_s=start, thorax=thorax)
-        self.end_ns, om0, n = 0, np.asarray(omega, dtype=float), self._sample_phase.size
+        # Sim time never goes back: a reset's hold takes the wingbeat after the last one, so
+        # every topic's stamps keep increasing across flights (the bags' flight boundary).
+        self.end_ns += round(conv.NS_PER_S / self.hold_frequency_hz)
+        om0, n = np.asarray(omega, dtype=float), self._sample_phase.size
         self.hold = (np.broadcast_to(R0, (n, 3, 3)).copy(), np.broadcast_to(om0, (n, 3)).copy(),
                      euler_from_matrix(R0), om0)  # the pre-flight hold's samples
 
@@ -155,7 +159,7 @@ class PlantNode(Node):
                     self._fly(d.index, d.command)
                 case stepping.PublishHold():  # wingbeat -1: the initial state held still
                     f = self.hold_frequency_hz
-                    self._samples(-1, f, -1 / f, *self.hold)
+                    self._samples(-1, f, self.end_ns / conv.NS_PER_S - 1 / f, *self.hold)
                     if not d.retry:
                         self.get_logger().info('published the pre-flight hold (wingbeat -1)')
                 case stepping.Republish():
@@ -168,8 +172,10 @@ class PlantNode(Node):
                     self._finish(d.wingbeats)
                 case stepping.Silent():
                     self._fail(f'{d} (published by {self.watch.publishers(d.topics)})')
-                case stepping.NotReady():
+                case stepping.NotReady() | stepping.NoReset():
                     self._fail(str(d))
+                case stepping.FlightDone():  # wait for the reset of the next flight
+                    self.get_logger().debug(f'flight {d.flight} done ({d.wingbeats} wingbeats)')
 
     def _fail(self, reason: str) -> None:
         self.get_logger().error(reason)

@@ -14,6 +14,13 @@ Modes (docs/interfaces.md, timing contract):
 - paced: `pace()` flies one wingbeat per call with its command if it has arrived, else (late) the
   latest one received, as hardware holds its last input. Pacing starts once command 0 is in.
 
+Flights (lockstep, `num_flights` > 1: a campaign through one graph): a flight ends when its
+closing command (index `num_wingbeats`) comes; the stepper then waits for a reset
+(`FlightDone`), which starts the next flight from the hold, and finishes after the last flight.
+A reset that comes while only the closing command is awaited ends the flight too (whoever called
+it has seen that command: it is out), and that command arriving late is counted as `stale`, not
+dropped. No reset within the liveness timeout of a flight's end fails the run (`NoReset`).
+
 Before command 0 the hold (wingbeat -1) is published again every `hold_retry_s` (the hello round
 trip). Liveness (lockstep): after `watch_start_fraction` of the timeout without progress the node
 subscribes to the sensor topics (the watch); once those match, the last wingbeat is published again
@@ -124,7 +131,29 @@ class NotReady:
                 f'{", ".join(self.waiting_for)}')
 
 
-Decision = PublishHold | Fly | Republish | Watch | Dropped | Finish | Silent | NotReady
+@dataclass(frozen=True)
+class FlightDone:
+    """Flight `flight` (0-based) is complete after `wingbeats` wingbeats; more are to come: wait
+    for the reset that starts the next."""
+
+    flight: int
+    wingbeats: int
+
+
+@dataclass(frozen=True)
+class NoReset:
+    """Flight failure between flights: no reset within `timeout_s` of flight `flight`'s end."""
+
+    flight: int
+    timeout_s: float
+
+    def __str__(self) -> str:
+        return (f'no reset within {self.timeout_s:g} s of the end of flight {self.flight}; '
+                'the flight driver is silent')
+
+
+Decision = (PublishHold | Fly | Republish | Watch | Dropped | Finish | Silent | NotReady
+            | FlightDone | NoReset)
 
 
 @dataclass(frozen=True)
@@ -135,6 +164,7 @@ class SteppingConfig:
     command_topic: str  # named when every sensor answered but no command came
     mode: str = 'lockstep'
     num_wingbeats: int = 0  # wingbeats to fly, then finish (0: unbounded)
+    num_flights: int = 1  # flights of num_wingbeats each, a reset between two (lockstep)
     liveness_timeout_s: float = 5.0
     startup_timeout_s: float = 300.0
     hold_retry_s: float = HOLD_RETRY_S
@@ -146,6 +176,12 @@ class SteppingConfig:
             raise PlantConfigError(f'stepping.mode: {self.mode!r} is not one of {MODES}')
         if self.num_wingbeats < 0:
             raise PlantConfigError(f'stepping.num_wingbeats: {self.num_wingbeats} is < 0')
+        if self.num_flights < 1:
+            raise PlantConfigError(f'stepping.num_flights: {self.num_flights} is < 1')
+        if self.num_flights > 1 and (self.mode != 'lockstep' or not self.num_wingbeats):
+            raise PlantConfigError(
+                f'stepping.num_flights: {self.num_flights} flights need lockstep mode and '
+                f'num_wingbeats > 0 (have {self.mode!r}, {self.num_wingbeats})')
         for name in ('liveness_timeout_s', 'startup_timeout_s', 'hold_retry_s'):
             if not getattr(self, name) > 0.0:
                 raise PlantConfigError(f'stepping.{name}: {getattr(self, name)} is not > 0')
@@ -171,6 +207,8 @@ class _Run:
     asked_s: float | None = None  # when the last wingbeat was last published again
     upstream: dict[str, int] = field(default_factory=dict)  # latest index seen per sensor topic
     marks: dict[int, float | None] = field(default_factory=dict)  # speed marks [s]
+    ended_s: float | None = None  # when the flight ended, waiting for a reset (flights)
+    stale: int | None = None  # the previous flight's closing command, if it has not come
 
 
 class Stepper(Generic[C]):
@@ -184,7 +222,8 @@ class Stepper(Generic[C]):
         self.done = False
         self.last_command = initial
         self.stats = {'commands': 0, 'rejected': 0, 'out_of_order': 0, 'repeats': 0, 'late': 0,
-                      'hold_retries': 0, 'reasks': 0}
+                      'hold_retries': 0, 'reasks': 0, 'stale': 0}
+        self.flights_done = 0  # flights complete
         self.run = self._new_run()
 
     @property
@@ -213,6 +252,11 @@ class Stepper(Generic[C]):
             if now_s - self.created_s > cfg.startup_timeout_s:
                 self.done = True
                 return [NotReady(cfg.startup_timeout_s, tuple(waiting_for))]
+            return []
+        if run.ended_s is not None:  # between flights: only the reset is awaited
+            if now_s - run.ended_s > cfg.liveness_timeout_s:
+                self.done = True
+                return [NoReset(self.flights_done - 1, cfg.liveness_timeout_s)]
             return []
         out: list[Decision] = []
         if run.expected == 0 and now_s - run.hold_s > cfg.hold_retry_s:
@@ -263,8 +307,12 @@ class Stepper(Generic[C]):
         if self.config.mode == 'paced':
             run.pending[index] = command
             return []
-        if index < run.expected:  # a repeated answer to a repeated wingbeat: harmless
-            self.stats['repeats'] += 1
+        if index < run.expected or run.ended_s is not None:
+            self.stats['repeats'] += 1  # a repeated answer to a repeated wingbeat: harmless
+            return []
+        if run.stale is not None and index == run.stale and run.expected == 0:
+            self.stats['stale'] += 1  # the previous flight's closing command, after its reset
+            run.stale = None
             return []
         if not self.started or index > run.expected:
             self.stats['out_of_order'] += 1
@@ -272,6 +320,10 @@ class Stepper(Generic[C]):
         if self.config.num_wingbeats and index >= self.config.num_wingbeats:
             # The controller has answered the last wingbeat's readings: every message of the
             # flight is out, and the run ends the same way in one process or many.
+            self.flights_done += 1
+            if self.flights_done < self.config.num_flights:
+                run.ended_s = run.progress_s  # the last wingbeat's publish: a round trip ago
+                return [FlightDone(self.flights_done - 1, run.expected)]
             self.done = True
             return [Finish(run.expected)]
         return self._fly(index, command, late=False)
@@ -292,9 +344,16 @@ class Stepper(Generic[C]):
             self.run.upstream[topic] = max(self.run.upstream.get(topic, -2), index)
 
     def reset(self, now_s: float) -> list[Decision]:
-        """A new flight from the hold (the reset service)."""
-        out: list[Decision] = [Watch(on=False)] if self.run.watching else []
+        """A new flight from the hold (the reset service). A flight whose wingbeats are all
+        flown ends here if its closing command has not come yet (see the module docstring)."""
+        old = self.run
+        out: list[Decision] = [Watch(on=False)] if old.watching else []
+        n = self.config.num_wingbeats
         self.run = self._new_run()
+        if (self.config.num_flights > 1 and old.ended_s is None and n and old.expected == n
+                and self.flights_done + 1 < self.config.num_flights):
+            self.flights_done += 1
+            self.run.stale = n
         if self.started and not self.done:
             out.append(self._hold(now_s))
         return out

@@ -1,8 +1,8 @@
 """Start-up barrier: no message is published before its subscribers are matched.
 
 Every node reports on /mfi/ready (Heartbeat, latched) once each of its publishers has matched every
-subscription the graph shows on its topic (at least one) and each of its subscriptions every
-publisher (at least one). The plant (or a
+subscription the graph shows on its topic (at least one), each of its subscriptions every
+publisher (at least one) and each of its service clients its service. The plant (or a
 driver) starts the first wingbeat only when every node it waits for has reported ready and its own
 publishers are matched. Checks run on a steady-clock timer, never a sleep.
 
@@ -66,10 +66,11 @@ class ReadyReporter:
     """Publishes this node's readiness on /mfi/ready when its endpoints have matched."""
 
     def __init__(self, node: Node, publishers: Iterable = (),
-                 subscriptions: Iterable = ()) -> None:
+                 subscriptions: Iterable = (), clients: Iterable = ()) -> None:
         self._node = node
         self._pubs = list(publishers)
         self._subs = list(subscriptions)
+        self._clients = list(clients)  # service clients: ready once their service is
         self._expected = declare_expected_subscribers(node)
         self._out = node.create_publisher(Heartbeat, topics.READY, qos.READY_QOS)
         self._last: tuple | None = None
@@ -88,7 +89,8 @@ class ReadyReporter:
                    >= subscribers_needed(node, p, self._expected))
         subs = sum(1 for s in self._subs if s.get_publisher_count()
                    >= max(1, node.count_publishers(s.topic_name)))
-        ready = pubs == len(self._pubs) and subs == len(self._subs)
+        ready = (pubs == len(self._pubs) and subs == len(self._subs)
+                 and all(c.service_is_ready() for c in self._clients))
         state = (ready, pubs, subs)
         if state != self._last:
             msg = Heartbeat(node_name=self._node.get_fully_qualified_name(), ready=ready,
