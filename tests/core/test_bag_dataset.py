@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from experiment_bags import TOPICS
+from experiment_bags import TOPICS, write_flights_bag
 from experiment_bags import write_experiment_bag as _write
 
-from mfi_control.bag_dataset import BagDatasetError, load_bag
+from mfi_control.bag_dataset import BagDatasetError, load_bag, load_bags, load_flights
 from mfi_control.errors import IndexGapError, InsufficientDataError
 
 pytestmark = pytest.mark.core
@@ -56,3 +56,28 @@ def test_not_a_bag(tmp_path) -> None:
     (tmp_path / 'empty').mkdir()
     with pytest.raises(BagDatasetError, match='not a rosbag2'):
         load_bag(tmp_path / 'empty')
+
+
+def test_flights_of_one_graph_are_cut_where_the_index_goes_back(tmp_path) -> None:
+    rng = np.random.default_rng(5)
+    flights = [(rng.normal(size=(K, 6)), rng.uniform(-1, 1, size=(K + 1, 3))) for K in (7, 4, 9)]
+    bag = write_flights_bag(tmp_path / 'bag', flights)
+    records = load_flights(bag)
+    assert [r.name for r in records] == [f'{bag} flight {i}' for i in range(3)]
+    for rec, (y, u) in zip(records, flights, strict=True):  # nothing of one flight in another
+        np.testing.assert_array_equal(rec.y, y)
+        np.testing.assert_array_equal(rec.flown, u[:-1])
+        np.testing.assert_array_equal(rec.next_command, u[-1])
+    assert len(load_bags([bag])) == 3
+    with pytest.raises(BagDatasetError, match='3 flights'):
+        load_bag(bag)
+
+
+def test_a_lost_flight_start_on_one_topic_is_refused(tmp_path) -> None:
+    rng = np.random.default_rng(6)
+    flights = [(rng.normal(size=(5, 6)), rng.uniform(-1, 1, size=(6, 3))) for _ in range(2)]
+    # Without its hold and wingbeat 0 the compass's second flight still starts (index goes
+    # back), but wingbeat 0 is missing: a gap named for that flight.
+    bag = write_flights_bag(tmp_path / 'bag', flights, skip=(1, '/mfi/sensors/compass', 0))
+    with pytest.raises(IndexGapError, match=r'flight 1.*compass starts at wingbeat 1'):
+        load_flights(bag)

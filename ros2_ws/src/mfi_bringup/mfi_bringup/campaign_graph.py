@@ -19,6 +19,7 @@ plan (count and flown inputs of each flight) and fitted (mfi_control.fit_report)
 from __future__ import annotations
 
 import copy
+import itertools
 import signal
 import subprocess
 import sys
@@ -66,7 +67,7 @@ def split_jobs(experiments: Sequence[ExperimentSpec], jobs: int) -> list[list[Ex
     exps = list(experiments)
     n = max(1, min(int(jobs), len(exps)))
     bounds = np.linspace(0, len(exps), n + 1).round().astype(int)
-    return [exps[a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
+    return [exps[a:b] for a, b in itertools.pairwise(bounds) if b > a]
 
 
 def _schedule(spec: ExperimentSpec) -> list[float]:

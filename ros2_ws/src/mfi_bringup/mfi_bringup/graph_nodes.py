@@ -2,7 +2,6 @@
 
 from mfi_common import topics
 from mfi_common.node_spec import NodeSpec
-
 from mfi_common.param_spec import EXPECTED_SUBSCRIBERS
 
 from .node_params import BAG_REPLAY_PARAMS, FLIGHT_DRIVER_PARAMS, RECORDER_PARAMS
@@ -12,7 +11,7 @@ NODES = (
              records=True, params=RECORDER_PARAMS),
     NodeSpec('mfi_bringup', 'bag_replay_node', 'mfi_bringup.bag_replay_node:BagReplayNode',
              subscribes=(topics.COMMAND,), owns_time=True, params=BAG_REPLAY_PARAMS),
-    NodeSpec('mfi_bringup', 'flight_driver_node', 'mfi_bringup.flight_driver_node:FlightDriverNode',
-             subscribes=(topics.COMMAND,),
+    NodeSpec('mfi_bringup', 'flight_driver_node',
+             'mfi_bringup.flight_driver_node:FlightDriverNode', subscribes=(topics.COMMAND,),
              params=(*FLIGHT_DRIVER_PARAMS, EXPECTED_SUBSCRIBERS)),
 )
