@@ -2,6 +2,13 @@
 """Speed of the Eq. 12 fit (issue 6): both fits of 10,000 wingbeats of data; target < 1 s.
 
 python scripts/bench_identify.py [--wingbeats 10000]
+python scripts/bench_identify.py --graph [--shapes 128x20,32x200] [--jobs 2] [--out DIR]
+
+--graph (issue 12 item 3): the graph campaign (mfi_bringup.campaign_graph.fly_graph, one graph
+per job flying its experiments as flights) for each shape EXPERIMENTSxWINGBEATS, against its
+floor: the planned wingbeats at the steady speed of one long flight of the identification graph
+plus one start-up (launcher start to wingbeat 0), both measured in the same run; target: within
+1.5x of the floor. Noisy on a shared machine: note the load, repeat.
 """
 
 from __future__ import annotations
@@ -17,6 +24,10 @@ from mfi_control.identification import Segment, identify
 
 #: Issue 6 target: the fit of 10,000 wingbeats takes under one second.
 TARGET_S = 1.0
+#: Issue 12 item 3: a graph campaign within this factor of its floor.
+TARGET_CAMPAIGN_RATIO = 1.5
+#: Wingbeats of the long flight that gives the identification graph's steady speed.
+SPEED_WINGBEATS = 3000
 
 
 def run(wingbeats: int = 10_000, segment_wingbeats: int = 20, seed: int = 0) -> float:
@@ -34,10 +45,40 @@ def run(wingbeats: int = 10_000, segment_wingbeats: int = 20, seed: int = 0) -> 
     return time.perf_counter() - t0
 
 
+def graph(shapes: str, jobs: int, out: str | None) -> None:
+    """Print each campaign shape's wall time, floor and ratio (see the module docstring)."""
+    import os
+    import tempfile
+    from pathlib import Path
+
+    from mfi_bringup.graph_speed import campaign_speed, identify_graph_speed
+
+    root = Path(out or tempfile.mkdtemp(prefix='bench_campaign_'))
+    rate, startup = identify_graph_speed(SPEED_WINGBEATS, root / 'speed')
+    print(f'identification graph: {rate:.0f} wingbeats/s steady ({SPEED_WINGBEATS} wingbeats), '
+          f'start-up {startup:.2f} s; load average {os.getloadavg()[0]:.2f}; logs in {root}')
+    for shape in shapes.split(','):
+        n, k = (int(v) for v in shape.split('x'))
+        r = campaign_speed(n, k, jobs, root / shape)
+        floor = r['wingbeats'] / rate + startup
+        ratio = r['wall_s'] / floor
+        print(f'campaign {n} x {k} wingbeats, --jobs {jobs}: {r["wall_s"]:.1f} s; floor '
+              f'{floor:.1f} s ({r["wingbeats"]} wb / {rate:.0f} wb/s + {startup:.2f} s); ratio '
+              f'{ratio:.2f} (target <= {TARGET_CAMPAIGN_RATIO}: '
+              f'{"met" if ratio <= TARGET_CAMPAIGN_RATIO else "NOT met"})')
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument('--wingbeats', type=int, default=10_000)
+    p.add_argument('--graph', action='store_true', help='the graph campaign against its floor')
+    p.add_argument('--shapes', default='128x20,32x200', help='EXPERIMENTSxWINGBEATS, ...')
+    p.add_argument('--jobs', type=int, default=2)
+    p.add_argument('--out', help='run folder of --graph (default: a temporary one)')
     a = p.parse_args(argv)
+    if a.graph:
+        graph(a.shapes, a.jobs, a.out)
+        return 0
     s = min(run(a.wingbeats) for _ in range(3))
     print(
         f'fit of {a.wingbeats} wingbeats: {s:.4f} s; ratio to the {TARGET_S:g} s target: '

@@ -37,8 +37,8 @@ from mfi_control.fit_report import FitRequest, fit_and_write, held_out, progress
 from .launcher import MfiBringupError, load_config
 from .launcher import run as launch
 
-__all__ = ['TEMPLATE', 'CampaignError', 'campaign_graph', 'fly_graph', 'job_graph',
-           'load_experiment_bags', 'split_jobs']
+__all__ = ['TEMPLATE', 'CampaignError', 'campaign_graph', 'fly_graph', 'fly_graph_records',
+           'job_graph', 'load_experiment_bags', 'split_jobs']
 
 #: This module, run as a program for one job's graph (see :func:`_launch_one`).
 MODULE = 'mfi_bringup.campaign_graph'
@@ -128,9 +128,9 @@ def job_graph(template: dict, specs: Sequence[ExperimentSpec], bag: Path, name: 
     return cfg
 
 
-def _check_bag(bag: Path, specs: Sequence[ExperimentSpec]) -> None:
-    """The bag reads, holds one flight per experiment, and each flight flew its experiment's
-    planned commands (else CampaignError)."""
+def _check_bag(bag: Path, specs: Sequence[ExperimentSpec]) -> list[ExperimentRecord]:
+    """The bag's flights, one per experiment, each having flown its experiment's planned
+    commands (else CampaignError)."""
     try:
         records = load_flights(bag)
     except ValueError as err:
@@ -143,13 +143,18 @@ def _check_bag(bag: Path, specs: Sequence[ExperimentSpec]) -> None:
                 rec.flown, spec.commands(rec.flown.shape[0])):
             raise CampaignError(f'experiment {spec.index}: {rec.name} does not hold the planned '
                                 'inputs (another graph on its ROS domain?)')
+    return records
 
 
 def load_experiment_bags(paths: Sequence[Path],
                          experiments: Sequence[ExperimentSpec]) -> list[ExperimentRecord]:
     """Records of a graph campaign (the flights of its bags, in order), cut to the planned
     length (see job_graph)."""
-    records = load_bags(paths)
+    return _cut(load_bags(paths), experiments)
+
+
+def _cut(records: Sequence[ExperimentRecord],
+         experiments: Sequence[ExperimentSpec]) -> list[ExperimentRecord]:
     if len(records) != len(experiments):
         raise CampaignError(f'{len(records)} flights in the bags, {len(experiments)} planned')
     return [r.truncated(e.n_wingbeats) for r, e in zip(records, experiments, strict=True)]
@@ -168,12 +173,26 @@ def fly_graph(
 
     Raises CampaignError naming the failed job and its log folder.
     """
+    return fly_graph_records(experiments, run_dir, jobs, noiseless, template, progress)[0]
+
+
+def fly_graph_records(
+    experiments: Sequence[ExperimentSpec],
+    run_dir: Path,
+    jobs: int = 1,
+    noiseless: bool = False,
+    template: Path = TEMPLATE,
+    progress: Callable[[int], None] | None = None,
+) -> tuple[list[Path], list[ExperimentRecord]]:
+    """:func:`fly_graph`, and the records of the bags (read once, as each job ends: the other
+    jobs fly meanwhile), cut to the planned length."""
     tmpl = yaml.safe_load(Path(template).read_text())
     run_dir = Path(run_dir).resolve()  # the nodes run in their own folders: absolute bag paths
     run_dir.mkdir(parents=True, exist_ok=True)
     chunks = split_jobs(experiments, jobs)
     running: list[tuple[subprocess.Popen, list[ExperimentSpec], Path]] = []
     bags = []
+    records: dict[Path, list[ExperimentRecord]] = {}
     try:
         for chunk in chunks:
             job_dir = run_dir / f'exp_{chunk[0].index:04d}-{chunk[-1].index:04d}'
@@ -200,7 +219,7 @@ def fly_graph(
                         f'experiments {chunk[0].index}..{chunk[-1].index}: graph run failed '
                         f'(status {code}); see {bag.parent / "launch.log"} and '
                         f'{bag.parent / "graph" / "logs"}')
-                _check_bag(bag, chunk)
+                records[bag] = _cut(_check_bag(bag, chunk), chunk)
                 if progress is not None:
                     progress(len(chunk))
     finally:
@@ -208,7 +227,7 @@ def fly_graph(
             if proc.poll() is None:
                 proc.send_signal(signal.SIGINT)  # the launcher stops its nodes cleanly
                 proc.wait(timeout=STOP_TIMEOUT_S)
-    return bags
+    return bags, [r for b in bags for r in records[b]]
 
 
 def campaign_graph(request: FitRequest, plan: PlanConfig | None = None, jobs: int = 1,
@@ -221,20 +240,17 @@ def campaign_graph(request: FitRequest, plan: PlanConfig | None = None, jobs: in
     exps = plan_experiments(plan)
     vexp = held_out(plan, request)
     t0 = time.monotonic()
-    with progress_bar(len(exps), 'graph experiments', progress) as bar:
-        paths = fly_graph(exps, run_dir, jobs, request.noiseless, progress=bar.update)
-    timings = {'campaign_graph_s': time.monotonic() - t0}
-    with progress_bar(len(vexp), 'graph validation experiments', progress) as bar:
-        vpaths = fly_graph(vexp, run_dir / 'validation', jobs, request.noiseless,
-                           progress=bar.update)
-    timings['validation_graph_s'] = time.monotonic() - t0 - timings['campaign_graph_s']
-    t1 = time.monotonic()
-    try:
-        records = load_experiment_bags(paths, exps)
-        vrecs = load_experiment_bags(vpaths, vexp)
+    try:  # the bags are read as each job ends, while the others fly
+        with progress_bar(len(exps), 'graph experiments', progress) as bar:
+            paths, records = fly_graph_records(exps, run_dir, jobs, request.noiseless,
+                                               progress=bar.update)
+        timings = {'campaign_graph_s': time.monotonic() - t0}
+        with progress_bar(len(vexp), 'graph validation experiments', progress) as bar:
+            vpaths, vrecs = fly_graph_records(vexp, run_dir / 'validation', jobs,
+                                              request.noiseless, progress=bar.update)
     except BagDatasetError as err:
         raise CampaignError(str(err)) from err
-    timings['read_bags_s'] = time.monotonic() - t1
+    timings['validation_graph_s'] = time.monotonic() - t0 - timings['campaign_graph_s']
     return fit_and_write(records, plan, vrecs, request, 'bags (graph campaign)', paths, vpaths,
                          timings)
 

@@ -8,19 +8,27 @@ lockstep flight, which excludes start-up, discovery and JIT warm-up):
 * bare: the bare chain of the same topology doing no work (mfi_bringup.bare_chain);
 * composed: the real graph in one process (run.composition: composed), recorder included;
 * bare_composed: the bare chain in one process, the floor of composed.
+
+And for the identification campaign through the graph (scripts/bench_identify.py --graph):
+:func:`campaign_speed` times `fly_graph` for a plan against its floor, the campaign's wingbeats
+at the steady speed of the identification graph (one long flight of scenarios/identify.yaml)
+plus one start-up (launcher start to the first wingbeat of that flight).
 """
 
 from __future__ import annotations
 
+import re
 import statistics
 import tempfile
+import time
 from pathlib import Path
 
 from .bare_chain import run_bare, steady_speed
 from .launcher import load_config
 from .launcher import run as launch
 
-__all__ = ['MEASURES', 'OPEN_LOOP', 'measure', 'run_graph']
+__all__ = ['MEASURES', 'OPEN_LOOP', 'campaign_speed', 'identify_graph_speed', 'measure',
+           'run_graph']
 
 MEASURES = ('graph', 'bare', 'composed', 'bare_composed')
 OPEN_LOOP = Path(__file__).resolve().parents[1] / 'scenarios' / 'open_loop.yaml'
@@ -61,3 +69,51 @@ def measure(num_wingbeats: int = 3000, repeats: int = 1, out: str | Path | None 
     result.update({f'{k}_samples': v for k, v in samples.items()})
     result['out'] = str(out)
     return result
+
+
+#: A log line's wall time (rclpy: "[INFO] [1765929600.123456789] [plant]: ...").
+_LOG_TIME = re.compile(r'\[(\d+\.\d+)\] \[[^\]]+\]: (.*)$')
+#: The plant's line when wingbeat 0 is flown (mfi_sim.plant_node).
+FIRST_WINGBEAT = 'flying: command 0 answered the hold'
+
+
+def log_time(text: str, marker: str) -> float | None:
+    """Wall time [s since the epoch] of the first log line containing `marker`."""
+    for line in text.splitlines():
+        m = _LOG_TIME.search(line)
+        if m and marker in m.group(2):
+            return float(m.group(1))
+    return None
+
+
+def identify_graph_speed(num_wingbeats: int, run_dir: Path) -> tuple[float, float]:
+    """One long flight of the identification graph (scenarios/identify.yaml as a campaign's job
+    flies it): its steady speed [wb/s] and its start-up [s], launcher start to wingbeat 0."""
+    import yaml
+
+    from .campaign_graph import TEMPLATE
+
+    config = yaml.safe_load(TEMPLATE.read_text())
+    config['run'].update(num_wingbeats=num_wingbeats, domain_id='auto')
+    config['nodes']['recorder']['parameters']['output'] = str(Path(run_dir).resolve() / 'bag')
+    t0 = time.time()
+    result = launch(config, run_dir, log=lambda *a: None)
+    if not result.ok:
+        raise RuntimeError(f'graph run failed: {result.reason}; see {run_dir}')
+    text = (Path(run_dir) / 'logs' / 'composed.log').read_text()
+    first = log_time(text, FIRST_WINGBEAT)
+    if first is None:
+        raise RuntimeError(f'no first-wingbeat line in {run_dir}')
+    return steady_speed(text, Path(run_dir)), first - t0
+
+
+def campaign_speed(n_experiments: int, n_wingbeats: int, jobs: int, out: Path) -> dict:
+    """Wall time of `fly_graph` for a default plan of that shape [s] and its wingbeats."""
+    from mfi_control.experiments import PlanConfig, plan_experiments
+
+    from .campaign_graph import fly_graph
+
+    exps = plan_experiments(PlanConfig(n_experiments=n_experiments, n_wingbeats=n_wingbeats))
+    t0 = time.monotonic()
+    fly_graph(exps, out, jobs)
+    return {'wall_s': time.monotonic() - t0, 'wingbeats': n_experiments * n_wingbeats}
