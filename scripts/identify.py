@@ -9,9 +9,10 @@
 
 `campaign` flies N open-loop experiments THROUGH THE NODE GRAPH (mfi_bringup.campaign_graph:
 scenarios/identify.yaml, `--jobs` graphs each on its own ROS domain, each flying its share of the
-experiments as flights with a plant reset between, a bag per graph), then 20 held-out 50-wingbeat validation experiments (Fig. 8 as a distribution, issue 11),
-then the fit with its parameter intervals. `--batch` flies the same plan in-process
-(mfi_control.experiments.fly_batch: same seeds, initial conditions, inputs). `fit` fits bags you
+experiments as flights with a plant reset between, a bag per graph), then 20 held-out
+50-wingbeat validation experiments (Fig. 8 as a distribution, issue 11), then the fit with its
+parameter intervals. `--batch` flies the same plan in-process (mfi_control.experiments.fly_batch:
+same seeds, initial conditions, inputs). `fit` fits bags you
 have (each once). `seeds` runs batch campaigns over seeds (validation statistics and the 95%
 intervals' containment); `validate` validates a model file on the batch path. A progress bar goes
 to stderr. Needs `source scripts/env.sh`.

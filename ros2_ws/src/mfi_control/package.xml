@@ -13,9 +13,9 @@
   <exec_depend>mfi_common</exec_depend>
   <exec_depend>mfi_sim</exec_depend>
   <exec_depend>mfi_sensors</exec_depend>
-  <exec_depend>python3-control-pip</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 

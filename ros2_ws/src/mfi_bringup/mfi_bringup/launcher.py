@@ -301,19 +301,21 @@ def _prepare_child() -> None:  # pragma: no cover - runs in the child before exe
         ctypes.CDLL('libc.so.6', use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
-def _stop(procs: dict[str, subprocess.Popen]) -> None:
+def _stop(procs: dict[str, subprocess.Popen], gone: dict[str, float] | None = None) -> None:
     """Stop every process: SIGINT, then SIGTERM, then SIGKILL, each after a bounded wait.
 
     The recorder is stopped last, once the others are gone: what they still flush on their way
-    out reaches the bag, and the recorder drains its queues before closing it.
+    out reaches the bag, and the recorder drains its queues before closing it. `gone` gets each
+    process's exit as the launcher saw it [s since the epoch].
     """
+    gone = {} if gone is None else gone
     rec = procs.get(RECORDER)
-    _stop_group({n: p for n, p in procs.items() if p is not rec})
+    _stop_group({n: p for n, p in procs.items() if p is not rec}, gone)
     if rec is not None:
-        _stop_group({RECORDER: rec})
+        _stop_group({RECORDER: rec}, gone)
 
 
-def _stop_group(procs: dict[str, subprocess.Popen]) -> None:
+def _stop_group(procs: dict[str, subprocess.Popen], gone: dict[str, float]) -> None:
     for sig, grace in (
         (signal.SIGINT, STOP_GRACE_S[0]),
         (signal.SIGTERM, STOP_GRACE_S[1]),
@@ -327,9 +329,12 @@ def _stop_group(procs: dict[str, subprocess.Popen]) -> None:
             with contextlib.suppress(ProcessLookupError):
                 p.send_signal(sig)
         deadline = time.monotonic() + grace
-        for p in order:
+        for name, p in procs.items():
+            if p not in order:
+                continue
             with contextlib.suppress(subprocess.TimeoutExpired):
                 p.wait(timeout=max(0.0, deadline - time.monotonic()))
+                gone.setdefault(name, time.time())
 
 
 def _stderr(line: str) -> None:
@@ -421,6 +426,9 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
         procs: dict[str, subprocess.Popen] = {}
         logs = []
         t0 = time.monotonic()
+        # Wall times [s since the epoch] of the run's phases, for the start-up and stop
+        # breakdowns (mfi_bringup.graph_speed): run_dir/timing.json.
+        timing: dict[str, Any] = {'start': time.time(), 'spawned': {}, 'gone': {}}
         interrupted = False
 
         def on_signal(signum, frame):  # Ctrl-C or SIGTERM to the launcher: stop the run
@@ -443,6 +451,7 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
                     start_new_session=True,
                     preexec_fn=_prepare_child,
                 )
+                timing['spawned'][name] = time.time()
             log(
                 f'[launch] {runcfg.get("name", "run")}: {len(procs)} process(es) on '
                 f'ROS_DOMAIN_ID={domain}; logs in {run_dir / "logs"}'
@@ -482,12 +491,16 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
                     reason = f'wall timeout of {timeout_s:g} s (run.wall_timeout_s)'
                     break
         finally:
-            _stop(procs)
+            timing['stop'] = time.time()
+            _stop(procs, timing['gone'])
+            timing['end'] = time.time()
             for f in logs:
                 f.close()
             for s, h in old.items():
                 signal.signal(s, h)
             fastdds_shm.clean_zombies()  # what a node killed on the way out left in /dev/shm
+            with contextlib.suppress(OSError):
+                (run_dir / 'timing.json').write_text(json.dumps(timing))
         codes = {n: p.returncode for n, p in procs.items()}
         # After a normal end every node stopped on SIGINT must exit 0 (bag closed, no traceback).
         if not failed:

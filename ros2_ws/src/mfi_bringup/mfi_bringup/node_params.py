@@ -10,8 +10,11 @@ from mfi_common.param_spec import ParamSpec
 #: Default recording: every topic of the graph but the start-up barrier (its latched heartbeats
 #: are start-up chatter, not run data).
 DEFAULT_TOPICS = [name for name in bags.TOPIC_TYPES if name != topics.READY]
-#: Topics a run may lack: recorded when present, not waited for.
-DEFAULT_OPTIONAL = [topics.SETPOINT]
+#: Topics a run may lack: recorded when present, not waited for (the attitude setpoint, and the
+#: 6-DOF topics, which an attitude-only graph has no publisher of: waiting for them would hold the
+#: start-up barrier until its timeout).
+DEFAULT_OPTIONAL = [topics.SETPOINT, topics.POSITION_SETPOINT, topics.MOCAP_POSE,
+                    topics.MOCAP_TWIST, topics.MOCAP_WINGBEAT]
 #: Default segment period [s of sim time]: 75 wingbeats at the nominal 150 Hz. A SIGKILL loses at
 #: most two periods, 150 wingbeats: about 0.2 s of wall time at the lockstep speed target
 #: (750 wingbeats/s), and bounded by DEFAULT_FLUSH_WALL_PERIOD_S in slower runs.

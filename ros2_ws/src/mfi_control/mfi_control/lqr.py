@@ -1,7 +1,8 @@
 """Discrete LQR attitude control on the identified wingbeat model (paper Sec. VII, Eq. 13).
 
-Design: ``control.dlqr(A, B, Q, R)`` with the paper's weights Q = diag(10, 20, 20, 1, 1, 1) and
-R = diag(1, 2, 5) as defaults. Control law (output feedback, one update per wingbeat):
+Design: the discrete LQR of (A, B, Q, R) (:func:`design_lqr`: the DARE, as ``control.dlqr`` solves
+it) with the paper's weights Q = diag(10, 20, 20, 1, 1, 1) and R = diag(1, 2, 5) as defaults.
+Control law (output feedback, one update per wingbeat):
 
     e = y - y_ref, with the yaw error wrapped to (-pi, pi]
     u = sat(-K e),  sat = mfi_common.command.saturate: clip to [-1, 1] (Eq. 11's admissible
@@ -146,7 +147,10 @@ def design_lqr(
     Q: Sequence[float] | np.ndarray | None = None,
     R: Sequence[float] | np.ndarray | None = None,
 ) -> LqrDesign:
-    """Discrete LQR with ``control.dlqr`` minimising sum x'Qx + u'Ru (Eq. 13).
+    """Discrete LQR minimising sum x'Qx + u'Ru (Eq. 13): S from the discrete algebraic Riccati
+    equation (scipy.linalg.solve_discrete_are, as ``control.dlqr`` solves it without slycot),
+    K = (R + B'SB)^-1 B'SA. Not through python-control itself: importing it takes ~3 s
+    (scipy.signal, matplotlib), at every controller node start (issue 12).
 
     Parameters
     ----------
@@ -162,7 +166,7 @@ def design_lqr(
     GainError
         Non-finite or indefinite weights, no stabilising solution, non-finite gains.
     """
-    import control
+    from scipy.linalg import solve_discrete_are
 
     A, B = _check_model(A, B)
     n, m = B.shape
@@ -173,8 +177,9 @@ def design_lqr(
     if np.min(np.linalg.eigvalsh(Rm)) <= 0.0:
         raise GainError('R: must be positive definite')
     try:
-        K, S, _ = control.dlqr(A, B, Qm, Rm)
-    except (ValueError, np.linalg.LinAlgError, control.ControlArgument) as exc:
+        S = solve_discrete_are(A, B, Qm, Rm)
+        K = np.linalg.solve(Rm + B.T @ S @ B, B.T @ S @ A)
+    except (ValueError, np.linalg.LinAlgError) as exc:
         raise GainError(f'dlqr failed: {exc}') from exc
     K = np.asarray(K, dtype=float)
     S = np.asarray(S, dtype=float)

@@ -3,31 +3,28 @@
 See docs/sensors.md for the models, geometry and calibration.
 """
 
-from .compass import Compass, CompassConfig, CompassReading
-from .errors import SensorConfigError, SensorInputError
-from .halteres import (
-    CoriolisHalteres,
-    CoriolisHalteresConfig,
-    Halteres,
-    HalteresConfig,
-    HalteresReading,
-    coriolis_leakage,
-)
-from .noise import NoiseModel
-from .ocelli import (
-    Ocelli,
-    OcelliConfig,
-    OcelliReading,
-    Proposition1Constants,
-    proposition1_constants,
-)
-from .suite import (
-    MEASUREMENT_NAMES,
-    SensorReading,
-    SensorSuite,
-    SensorSuiteConfig,
-    sensor_generator,
-)
+import importlib
+
+#: Where each name lives. Imported on first use (PEP 562), so a node imports only its own sensor:
+#: the compass and halteres nodes never load the ocelli's scipy and numba (start-up, issue 12).
+_WHERE = {
+    'Compass': 'compass', 'CompassConfig': 'compass', 'CompassReading': 'compass',
+    'SensorConfigError': 'errors', 'SensorInputError': 'errors',
+    'CoriolisHalteres': 'halteres', 'CoriolisHalteresConfig': 'halteres', 'Halteres': 'halteres',
+    'HalteresConfig': 'halteres', 'HalteresReading': 'halteres', 'coriolis_leakage': 'halteres',
+    'NoiseModel': 'noise', 'sensor_generator': 'noise',
+    'Ocelli': 'ocelli', 'OcelliConfig': 'ocelli', 'OcelliReading': 'ocelli',
+    'Proposition1Constants': 'ocelli', 'proposition1_constants': 'ocelli',
+    'MEASUREMENT_NAMES': 'suite', 'SensorReading': 'suite', 'SensorSuite': 'suite',
+    'SensorSuiteConfig': 'suite',
+}
+
+
+def __getattr__(name: str):
+    if name in _WHERE:
+        return getattr(importlib.import_module(f'.{_WHERE[name]}', __name__), name)
+    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+
 
 __all__ = [
     'MEASUREMENT_NAMES',

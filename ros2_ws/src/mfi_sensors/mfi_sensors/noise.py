@@ -120,3 +120,29 @@ class NoiseModel:
                 raise SensorConfigError('noise.std > 0 needs a numpy Generator, got rng=None')
             out = out + unit_arr * std * rng.standard_normal(x.shape)
         return out
+
+
+# Order of the sensors when spawning their generators from the suite seed: fixed so that a given
+# seed always gives each sensor the same stream.
+_SENSOR_ORDER = ('ocelli', 'compass', 'halteres')
+
+
+def sensor_generator(seed: int | None, sensor_name: str) -> np.random.Generator:
+    """The noise generator the suite gives ``sensor_name`` for ``seed`` (for per-sensor nodes).
+
+    Parameters
+    ----------
+    seed : int or None
+        Suite seed (None: fresh OS entropy).
+    sensor_name : str
+        One of ``'ocelli'``, ``'compass'``, ``'halteres'``.
+
+    Returns
+    -------
+    numpy.random.Generator
+        The same stream as ``SensorSuite(SensorSuiteConfig(seed=seed))`` uses for that sensor.
+    """
+    if sensor_name not in _SENSOR_ORDER:
+        raise SensorConfigError(f'sensor_name must be one of {_SENSOR_ORDER}, got {sensor_name!r}')
+    children = np.random.SeedSequence(seed).spawn(len(_SENSOR_ORDER))
+    return np.random.default_rng(children[_SENSOR_ORDER.index(sensor_name)])

@@ -52,14 +52,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import cached_property
-from typing import NamedTuple
+from functools import cache, cached_property
+from typing import TYPE_CHECKING, NamedTuple
 
-import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicSpline
-from scipy.optimize import minimize
 
 from .errors import (
     check_rotations,
@@ -68,6 +65,9 @@ from .errors import (
     require_range,
 )
 from .noise import NoiseModel
+
+if TYPE_CHECKING:
+    from scipy.interpolate import CubicSpline
 
 # Receptor elevation above the body x-y plane: 30 deg is the common choice in ocellar models
 # [physics notes, "Four receptors at 30 deg elevation, 90 deg apart"].
@@ -259,8 +259,7 @@ def _local_frame(axis: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.stack([e1, e2, z], axis=-1)
 
 
-@nb.njit(cache=True)
-def _eval_uniform_spline(x, x0, inv_h, coef, out):
+def _uniform_spline(x, x0, inv_h, coef, out):
     """Piecewise cubic on a uniform grid, at the points x (k,) into out (k,).
 
     ``coef`` (4, m - 1) holds scipy's PPoly coefficients (highest power first) of the m - 1
@@ -278,6 +277,15 @@ def _eval_uniform_spline(x, x0, inv_h, coef, out):
             i = last
         d = x[j] - (x0 + i * h)
         out[j] = ((coef[0, i] * d + coef[1, i]) * d + coef[2, i]) * d + coef[3, i]
+
+
+@cache
+def _eval_uniform_spline():
+    """:func:`_uniform_spline` compiled by numba (cached on disk), built on first use: importing
+    this module (for OcelliConfig, as every sensor node's parameter table does) loads no numba."""
+    import numba as nb
+
+    return nb.njit(cache=True)(_uniform_spline)
 
 
 class Ocelli:
@@ -340,6 +348,8 @@ class Ocelli:
 
     @cached_property
     def _spline(self) -> CubicSpline:
+        from scipy.interpolate import CubicSpline  # here: scipy only when a spline is built
+
         grid = np.linspace(-1.0, 1.0, RESPONSE_GRID_POINTS)
         return CubicSpline(grid, self.response(grid))
 
@@ -392,7 +402,7 @@ class Ocelli:
             flat = np.ascontiguousarray(cos_beta).reshape(-1)
             out = np.empty_like(flat)
             x0, inv_h, coef = self._spline_table
-            _eval_uniform_spline(flat, x0, inv_h, coef, out)
+            _eval_uniform_spline()(flat, x0, inv_h, coef, out)
             return out.reshape(cos_beta.shape)
         cos_nodes = np.einsum('...k,pmk->...pm', source_body, self._nodes)
         return self.sky(cos_nodes) @ self._weights
@@ -456,6 +466,8 @@ def _derive_constants(oc: Ocelli) -> Proposition1Constants:
     frac = np.linspace(0.0, 1.0, SECANT_GRID_FRAC)
     R33, F = np.meshgrid(r33, frac, indexing='ij')
     K = oc.secant_gain(R33, F * np.sqrt(np.maximum(1.0 - R33**2, 0.0)))
+    from scipy.optimize import minimize
+
     bounds = [(-1.0, 1.0), (0.0, 1.0)]
     extremes = []
     for sign, idx in ((1.0, np.argmin(K)), (-1.0, np.argmax(K))):

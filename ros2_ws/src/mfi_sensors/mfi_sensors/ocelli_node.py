@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
+
 from mfi_common import topics
 from mfi_common.ros import conversions as conv
 from mfi_common.ros.runner import main_for
@@ -30,6 +32,7 @@ class OcelliNode(SensorNode):
             noise=self.noise(),
         )
         self.core = Ocelli(config)
+        self.core.receptor_intensities(np.eye(3))  # load the numba spline now, not in wingbeat -1
         c = self.core.constants
         self.get_logger().info(
             f'ocelli: Proposition 1 constants k_min={c.k_min:.4f}, '

@@ -30,8 +30,7 @@ from mfi_common.ros.params import declare_all
 from mfi_msgs.msg import PlantWingbeat
 from mfi_sensors.errors import SensorInputError
 from mfi_sensors.node_params import NO_FLIGHT_SEEDS
-from mfi_sensors.noise import NoiseModel
-from mfi_sensors.suite import sensor_generator
+from mfi_sensors.noise import NoiseModel, sensor_generator
 
 
 class SensorNode(Node):

@@ -43,35 +43,11 @@ from numpy.typing import ArrayLike, NDArray
 from .compass import Compass, CompassConfig
 from .errors import SensorConfigError, SensorInputError, check_rates, check_rotations
 from .halteres import Halteres, HalteresConfig
-from .noise import NoiseModel
+from .noise import _SENSOR_ORDER, NoiseModel, sensor_generator
 from .ocelli import Ocelli, OcelliConfig
 
 # Order of the measurement vector (same as the state x of Eq. 12).
 MEASUREMENT_NAMES = ('roll', 'pitch', 'yaw', 'w_x', 'w_y', 'w_z')
-# Order of the sensors when spawning their generators from the suite seed: fixed so that a given
-# seed always gives each sensor the same stream.
-_SENSOR_ORDER = ('ocelli', 'compass', 'halteres')
-
-
-def sensor_generator(seed: int | None, sensor_name: str) -> np.random.Generator:
-    """The noise generator the suite gives ``sensor_name`` for ``seed`` (for per-sensor nodes).
-
-    Parameters
-    ----------
-    seed : int or None
-        Suite seed (None: fresh OS entropy).
-    sensor_name : str
-        One of ``'ocelli'``, ``'compass'``, ``'halteres'``.
-
-    Returns
-    -------
-    numpy.random.Generator
-        The same stream as ``SensorSuite(SensorSuiteConfig(seed=seed))`` uses for that sensor.
-    """
-    if sensor_name not in _SENSOR_ORDER:
-        raise SensorConfigError(f'sensor_name must be one of {_SENSOR_ORDER}, got {sensor_name!r}')
-    children = np.random.SeedSequence(seed).spawn(len(_SENSOR_ORDER))
-    return np.random.default_rng(children[_SENSOR_ORDER.index(sensor_name)])
 
 
 @dataclass(frozen=True)

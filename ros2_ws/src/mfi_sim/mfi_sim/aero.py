@@ -41,7 +41,6 @@ import math
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
-from scipy import integrate
 
 from .dynamics import FASTMATH
 from .params import AeroParams
@@ -87,6 +86,8 @@ def beta_shape(r1: float, r2: float) -> tuple[float, float]:
 def span_integral(aero: AeroParams, k: int, m: int) -> float:
     """``int_0^R c(r)^k r^m dr`` [m^(k+m+1)], by algebraic-weight quadrature (exact endpoint
     powers)."""
+    from scipy import integrate  # here, not at import: a node that loads the kernel needs no scipy
+
     p, q = beta_shape(aero.r1, aero.r2)
     R = aero.wing_length_m
     norm = math.gamma(p) * math.gamma(q) / math.gamma(p + q)

@@ -22,7 +22,6 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import linalg, optimize
 
 from mfi_common.rotation import wrap_angle
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
@@ -180,6 +179,8 @@ def settling_wingbeats(
         c = np.linalg.solve(V, -x0)
         e = ((V[:2, :] * c) @ np.exp(np.outer(lam, t))).real
     else:  # nearly defective: exact discretisation, stepped
+        from scipy import linalg  # here: scipy only where it is used (start-up, issue 12)
+
         Phi = linalg.expm(A * (period / samples_per_wingbeat))
         e = np.empty((2, n_steps))
         x = -x0
@@ -267,6 +268,8 @@ def evaluate(th: ThoraxMatrices) -> CalibrationReport:
     corners = max(
         settling_wingbeats(th, ga, al, ar, seed=False) for ga, al, ar in corner_parameters()
     )
+    from scipy import linalg
+
     f, z = modes(th)
     return CalibrationReport(
         eq10_amplitude_uNm=a,
@@ -348,6 +351,8 @@ def calibrate(
     -------
     matrices, report, info : the model, its figures (:func:`evaluate`) and search metadata.
     """
+    from scipy import optimize
+
     p_ref = params_from_matrices(diagonal_reference())
     start = p_ref if x0 is None else np.asarray(x0, dtype=float)
     # The box around the reference, widened to contain a given start point.

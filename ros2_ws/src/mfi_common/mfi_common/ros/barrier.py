@@ -21,6 +21,7 @@ from rclpy.node import Node
 
 from mfi_common import topics
 from mfi_common.param_spec import EXPECTED_SUBSCRIBERS
+from mfi_common.phases import mark
 from mfi_msgs.msg import Heartbeat
 
 from . import qos
@@ -98,6 +99,8 @@ class ReadyReporter:
             msg.header.stamp = self._node.get_clock().now().to_msg()
             self._out.publish(msg)
             self._last = state
+            if ready:
+                mark(f'ready {self._node.get_name()}')
         self.ready = ready
 
 

@@ -28,6 +28,7 @@ timeout.
 
 from __future__ import annotations
 
+import atexit
 import faulthandler
 import os
 import signal
@@ -42,6 +43,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from mfi_common.phases import mark
 from mfi_common.ros.params import reject_undeclared, ros_args_error
 
 #: spin_once timeout [s]: bounds the reaction time to a stop request without busy-waiting.
@@ -101,6 +103,7 @@ class StopRequest:
             if self.signum is not None:
                 return
             self.signum = signum
+        mark(f'stop requested ({signal.Signals(signum).name})')
         arm_stop_watchdog()
 
     def _on_signal(self, signum: int, _frame: FrameType | None) -> None:
@@ -180,12 +183,15 @@ def spin_nodes(nodes: list[Node], executor=None, stop: StopRequest | None = None
     try:
         for node in nodes:
             executor.add_node(node)
+        mark('spin')
         while rclpy.ok(context=executor.context) and not (stop and stop.requested):
             executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
             for node in nodes:
                 code = getattr(node, 'done_code', None)
                 if code is not None:
+                    mark(f'done {node.get_name()}')
                     return int(code)
+        mark('spin ended')
         return 0
     except ExternalShutdownException:
         raise  # the context was shut down: a stop, not a crash
@@ -196,6 +202,7 @@ def spin_nodes(nodes: list[Node], executor=None, stop: StopRequest | None = None
         return EXIT_CRASH
     finally:
         executor.shutdown(timeout_sec=EXECUTOR_SHUTDOWN_S)
+        mark('executor shut down')
 
 
 def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None,
@@ -212,15 +219,19 @@ def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None
     if malformed:
         print(f'[{label}] configuration error: {malformed}', file=sys.stderr)
         return EXIT_CONFIG_ERROR
+    mark('main')  # every import done
+    atexit.register(mark, 'atexit')
     stop = StopRequest()
     stop.install()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    mark('rclpy init')
     nodes: list[Node] = []
     code = 0
     try:
         for factory in factories:
             nodes.append(factory())
             reject_undeclared(nodes[-1])
+            mark(f'built {nodes[-1].get_name()}')
         code = spin_nodes(nodes, stop=stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         code = next((n.done_code for n in nodes if getattr(n, 'done_code', None)), 0) or 0
@@ -236,8 +247,11 @@ def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None
             close = getattr(node, 'close', None)
             if close is not None:
                 close()
+                mark(f'closed {node.get_name()}')
             node.destroy_node()
+        mark('nodes destroyed')
         rclpy.try_shutdown()
+        mark('rclpy shut down')
         stop.uninstall()  # first: its watcher thread could arm the watchdog again
         faulthandler.cancel_dump_traceback_later()
     return code
