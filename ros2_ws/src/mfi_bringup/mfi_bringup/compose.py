@@ -35,7 +35,8 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     split = argv.index('--ros-args') if '--ros-args' in argv else len(argv)
     specs, ros_args = argv[:split], argv[split:]
-    return run_nodes([_factory(spec) for spec in specs], ['compose', *ros_args], 'compose')
+    return run_nodes([_factory(spec) for spec in specs], ['compose', *ros_args], 'compose',
+                     exit_process=True)
 
 
 if __name__ == '__main__':

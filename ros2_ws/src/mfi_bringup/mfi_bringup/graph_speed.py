@@ -17,6 +17,7 @@ plus one start-up (launcher start to the first wingbeat of that flight).
 
 from __future__ import annotations
 
+import json
 import re
 import statistics
 import tempfile
@@ -27,8 +28,8 @@ from .bare_chain import run_bare, steady_speed
 from .launcher import load_config
 from .launcher import run as launch
 
-__all__ = ['MEASURES', 'OPEN_LOOP', 'campaign_speed', 'identify_graph_speed', 'measure',
-           'run_graph']
+__all__ = ['MEASURES', 'OPEN_LOOP', 'campaign_speed', 'identify_graph_speed', 'lifecycle',
+           'lifecycle_run', 'measure', 'run_graph']
 
 MEASURES = ('graph', 'bare', 'composed', 'bare_composed')
 OPEN_LOOP = Path(__file__).resolve().parents[1] / 'scenarios' / 'open_loop.yaml'
@@ -117,3 +118,67 @@ def campaign_speed(n_experiments: int, n_wingbeats: int, jobs: int, out: Path) -
     t0 = time.monotonic()
     fly_graph(exps, out, jobs)
     return {'wall_s': time.monotonic() - t0, 'wingbeats': n_experiments * n_wingbeats}
+
+
+# ------------------------------------------------------------------- start-up and stop (item 1, 2)
+#: The maneuver graph of issue 12 items 1-2 (plant, three sensors, controller, recorder).
+MANEUVER = Path(__file__).resolve().parents[1] / 'scenarios' / 'yaw_90.yaml'
+#: The plant's log line when the pre-flight hold goes out (mfi_sim.plant_node).
+HOLD = 'published the pre-flight hold'
+_PHASE = re.compile(r'^\[phase\] (\d+\.\d+) (.*)$')
+
+
+def _phases(log: Path) -> dict[str, float]:
+    """{label: wall time} of a node log's phase marks (mfi_common.phases), first of each."""
+    out: dict[str, float] = {}
+    for line in log.read_text(errors='replace').splitlines():
+        m = _PHASE.match(line)
+        if m:
+            out.setdefault(m.group(2).split(' (')[0], float(m.group(1)))
+    return out
+
+
+def lifecycle_run(run_dir: Path, scenario: Path = MANEUVER) -> dict:
+    """One 1-wingbeat run of `scenario` with phase marks: launcher start to the hold and to
+    wingbeat 0, the stop (wingbeat 0, the last, to every process gone and the bag closed) and
+    each process's phases [s from the launcher's start]; RuntimeError if it failed or its bag
+    does not read."""
+    import os
+
+    from mfi_common import bags
+
+    from .launcher import load_config
+
+    config = load_config(scenario)
+    config.setdefault('run', {}).update(num_wingbeats=1, domain_id='auto')
+    env = dict(os.environ, MFI_PHASE_TIMES='1')
+    result = launch(config, run_dir, env=env, log=lambda *a: None)
+    if not result.ok:
+        raise RuntimeError(f'graph run failed: {result.reason}; see {run_dir}')
+    summary = bags.bag_summary(result.bag)  # the bag is complete and reads
+    timing = json.loads((Path(run_dir) / 'timing.json').read_text())
+    t0 = timing['start']
+    plant_log = (Path(run_dir) / 'logs' / 'plant.log').read_text()
+    hold, first = log_time(plant_log, HOLD), log_time(plant_log, FIRST_WINGBEAT)
+    procs = {}
+    for name, spawned in timing['spawned'].items():
+        ph = {k: v - t0 for k, v in _phases(Path(run_dir) / 'logs' / f'{name}.log').items()}
+        ph['spawned'] = spawned - t0
+        ph['gone'] = timing['gone'].get(name, timing['end']) - t0
+        procs[name] = ph
+    return {'hold_s': hold - t0, 'first_s': first - t0, 'stop_s': timing['end'] - first,
+            'launcher_stop_s': timing['stop'] - t0, 'end_s': timing['end'] - t0,
+            'messages': sum(t.count for t in summary.topics), 'procs': procs}
+
+
+def lifecycle(repeats: int = 5, out: str | Path | None = None,
+              scenario: Path = MANEUVER) -> dict:
+    """`repeats` lifecycle runs: the medians of the figures and of each process's phases."""
+    out = Path(out) if out else Path(tempfile.mkdtemp(prefix='bench_lifecycle_'))
+    runs = [lifecycle_run(out / f'run-{i}', scenario) for i in range(repeats)]
+    med = {k: statistics.median(r[k] for r in runs) for k in ('hold_s', 'first_s', 'stop_s')}
+    procs: dict[str, dict[str, float]] = {}
+    for name in runs[0]['procs']:
+        keys = set.intersection(*(set(r['procs'][name]) for r in runs))
+        procs[name] = {k: statistics.median(r['procs'][name][k] for r in runs) for k in keys}
+    return {**med, 'samples': runs, 'procs': procs, 'out': str(out)}

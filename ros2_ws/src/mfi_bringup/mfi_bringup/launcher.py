@@ -28,6 +28,7 @@ import contextlib
 import copy
 import json
 import os
+import select
 import shutil
 import signal
 import subprocess
@@ -315,6 +316,27 @@ def _stop(procs: dict[str, subprocess.Popen], gone: dict[str, float] | None = No
         _stop_group({RECORDER: rec}, gone)
 
 
+def _wait_first(procs: list[subprocess.Popen], timeout_s: float) -> None:
+    """Block until one of `procs` has exited, or `timeout_s` (a bounded wait, not a sleep).
+
+    On the processes' pidfds (Linux >= 5.3): woken at the exit itself, where Popen.wait's own
+    polling (sleeps of up to 50 ms) adds that much to every stage of a stop. Reaping is left to
+    Popen (poll/wait)."""
+    fds: list[int] = []
+    try:
+        for p in procs:
+            if p.poll() is not None:
+                return
+            fds.append(os.pidfd_open(p.pid))
+        select.select(fds, [], [], max(0.0, timeout_s))
+    except (OSError, AttributeError):  # no pidfds here (or one just went): Popen's own wait
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            procs[0].wait(timeout=timeout_s)
+    finally:
+        for fd in fds:
+            os.close(fd)
+
+
 def _stop_group(procs: dict[str, subprocess.Popen], gone: dict[str, float]) -> None:
     for sig, grace in (
         (signal.SIGINT, STOP_GRACE_S[0]),
@@ -329,12 +351,13 @@ def _stop_group(procs: dict[str, subprocess.Popen], gone: dict[str, float]) -> N
             with contextlib.suppress(ProcessLookupError):
                 p.send_signal(sig)
         deadline = time.monotonic() + grace
-        for name, p in procs.items():
-            if p not in order:
-                continue
-            with contextlib.suppress(subprocess.TimeoutExpired):
-                p.wait(timeout=max(0.0, deadline - time.monotonic()))
-                gone.setdefault(name, time.time())
+        waiting = dict(procs)
+        while waiting and time.monotonic() < deadline:
+            _wait_first(list(waiting.values()), deadline - time.monotonic())
+            for name, p in list(waiting.items()):
+                if p.poll() is not None:
+                    gone.setdefault(name, time.time())
+                    del waiting[name]
 
 
 def _stderr(line: str) -> None:
@@ -471,10 +494,8 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
                     if all(p.poll() is not None for p in procs.values()):
                         break
                     continue
-                try:
-                    code = procs[owner].wait(timeout=POLL_S)
-                except subprocess.TimeoutExpired:
-                    code = None
+                _wait_first(list(procs.values()), POLL_S)  # any exit wakes it
+                code = procs[owner].poll()
                 if code is not None:
                     if code != 0:
                         failed.append(owner)

@@ -21,6 +21,14 @@ executor) would otherwise never see the signal, and the node would survive it si
 that was ignored when the process started (a background job without job control, nohup) stays
 ignored, as Python itself does, and the node's log says so.
 
+Fast stop (issue 12): spin_once's timeout, the bound on the reaction to a stop request, is 20 ms
+(the EventsExecutor takes no guard condition that could wake it at once; an idle node's 50 wake-ups
+a second cost nothing measurable); and a node process (main_for, the composed
+process) ends with os._exit once its teardown is done (bags closed, nodes destroyed, rclpy shut
+down, the atexit handlers run, stdout and stderr flushed): the interpreter's own finalization
+(module teardown with numba, numpy and the middleware's bindings loaded) took 0.3-0.6 s per
+process, the longest part of a stop, and does nothing a stopped node needs.
+
 Spinning: the EventsExecutor is the fastest on these wheels (about 200 us inter-process round trip)
 but its spin() is broken here (busy loop, ignores signals), so it is driven by spin_once with a
 timeout.
@@ -29,6 +37,7 @@ timeout.
 from __future__ import annotations
 
 import atexit
+import contextlib
 import faulthandler
 import os
 import signal
@@ -46,8 +55,9 @@ from rclpy.signals import SignalHandlerOptions
 from mfi_common.phases import mark
 from mfi_common.ros.params import reject_undeclared, ros_args_error
 
-#: spin_once timeout [s]: bounds the reaction time to a stop request without busy-waiting.
-SPIN_TIMEOUT_S = 0.1
+#: spin_once timeout [s]: bounds the reaction time to a stop request without busy-waiting (a stop
+#: of the graph passes through up to three such waits: plant, nodes, recorder).
+SPIN_TIMEOUT_S = 0.02
 #: Exit status for a configuration error (like a command-line usage error).
 EXIT_CONFIG_ERROR = 2
 #: Exit status of a node that crashed while spinning (as Python's for an uncaught exception).
@@ -206,13 +216,15 @@ def spin_nodes(nodes: list[Node], executor=None, stop: StopRequest | None = None
 
 
 def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None,
-              label: str = 'node') -> int:
+              label: str = 'node', exit_process: bool = False) -> int:
     """init, build the nodes, spin them on one executor, tear down; return the exit status.
 
     A ValueError while building (a bad parameter) is reported with `label` and exits with
     EXIT_CONFIG_ERROR before anything runs; one raised while spinning is a crash (spin_nodes,
     EXIT_CRASH). Nodes with a `close()` have it called before
     destroy_node (the recorder drains its queues and closes its bag there), on a valid context.
+    `exit_process`: end the process with the status after the teardown (see the module
+    docstring, "Fast stop"); only for a process's entry point.
     """
     # A malformed -p/-r, or a parameter a node does not declare: a configuration error too.
     malformed = ros_args_error(sys.argv if args is None else args)
@@ -254,9 +266,23 @@ def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None
         mark('rclpy shut down')
         stop.uninstall()  # first: its watcher thread could arm the watchdog again
         faulthandler.cancel_dump_traceback_later()
+    if exit_process:
+        exit_now(code)
     return code
+
+
+def exit_now(code: int) -> None:
+    """End the process with `code` now: the atexit handlers run and stdout and stderr are
+    flushed, the interpreter's finalization is skipped (see the module docstring)."""
+    mark('exit')
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    os._exit(code)
 
 
 def main_for(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Run one node in this process; return the exit status."""
-    return run_nodes([node_factory], args, getattr(node_factory, '__name__', 'node'))
+    return run_nodes([node_factory], args, getattr(node_factory, '__name__', 'node'),
+                     exit_process=True)
