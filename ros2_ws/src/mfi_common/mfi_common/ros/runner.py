@@ -224,7 +224,8 @@ def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None
     EXIT_CRASH). Nodes with a `close()` have it called before
     destroy_node (the recorder drains its queues and closes its bag there), on a valid context.
     `exit_process`: end the process with the status after the teardown (see the module
-    docstring, "Fast stop"); only for a process's entry point.
+    docstring, "Fast stop"), except after a configuration error; only for a process's entry
+    point.
     """
     # A malformed -p/-r, or a parameter a node does not declare: a configuration error too.
     malformed = ros_args_error(sys.argv if args is None else args)
@@ -266,7 +267,10 @@ def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None
         mark('rclpy shut down')
         stop.uninstall()  # first: its watcher thread could arm the watchdog again
         faulthandler.cancel_dump_traceback_later()
-    if exit_process:
+    # Only when every node was built and destroyed: a half-built node (a configuration error, an
+    # interrupt while building), held by the exception's traceback, was never destroyed, and
+    # only the interpreter's finalization lets its participant (and its shared memory) go.
+    if exit_process and len(nodes) == len(factories) and code != EXIT_CONFIG_ERROR:
         exit_now(code)
     return code
 
