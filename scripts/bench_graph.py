@@ -13,6 +13,11 @@ Measures, in one run of this script (mfi_bringup.graph_speed, mfi_bringup.bare_c
 (c) composed: the real graph in one process (run.composition: composed), recorder included;
 (d) bare_composed: the bare chain in one process, the floor of (c).
 
+(e) lifecycle (issue 12 items 1-2): the 6-process maneuver graph (scenarios/yaw_90.yaml, one
+    wingbeat) with phase marks (mfi_common.phases): launcher start to the pre-flight hold and to
+    wingbeat 0, and the stop (the last wingbeat to every process gone and the bag closed; the bag
+    read back), medians of --lifecycle runs, and each process's phases.
+
 Speed is steady state: every plant (real or bare) logs its wingbeats per wall second over the
 second half of the flight. Real time is the 150 Hz wingbeat. Targets (2-core machine): (a) >= 750
 wingbeats/s (5x) and within 1.3x of (b); (c) >= 3750 wingbeats/s (25x).
@@ -22,14 +27,20 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 
-from mfi_bringup.graph_speed import MEASURES, OPEN_LOOP, measure
+from mfi_bringup.graph_speed import MEASURES, OPEN_LOOP, lifecycle, measure
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 
 #: Targets of issue 5, item 11 [wingbeats/s] and the allowed ratio of (b) to (a).
 TARGET_GRAPH = 750.0
 TARGET_COMPOSED = 3750.0
 TARGET_RATIO = 1.3
+#: Issue 12 targets [s]: launcher start to the hold, to wingbeat 0; last wingbeat to all gone.
+TARGET_HOLD_S, TARGET_FIRST_S, TARGET_STOP_S = 1.5, 2.0, 0.5
+#: Per-process phases shown (from -> to, mfi_common.phases marks and the launcher's times).
+PHASES = (('spawned', 'main'), ('main', 'built'), ('built', 'ready'), ('stop requested', 'exit'),
+          ('exit', 'gone'))
 
 
 def _line(label: str, v: float, target: float | None = None) -> str:
@@ -38,16 +49,49 @@ def _line(label: str, v: float, target: float | None = None) -> str:
     return f'{label:38s} {v:8.0f} wingbeats/s = {v / rt:6.2f} x real time{t}'
 
 
+def _met(v: float, target: float) -> str:
+    return f'{v:6.2f} s (target <= {target:g}: {"met" if v <= target else "NOT met"})'
+
+
+def print_lifecycle(repeats: int, out: str | None) -> None:
+    r = lifecycle(repeats, out)
+    print(f'lifecycle of the maneuver graph, median of {repeats} (load average '
+          f'{os.getloadavg()[0]:.2f}); logs in {r["out"]}')
+    print(f'{"launcher start -> pre-flight hold":38s} {_met(r["hold_s"], TARGET_HOLD_S)}')
+    print(f'{"launcher start -> first wingbeat":38s} {_met(r["first_s"], TARGET_FIRST_S)}')
+    print(f'{"last wingbeat -> all gone, bag closed":38s} {_met(r["stop_s"], TARGET_STOP_S)}')
+    for k in ('hold_s', 'first_s', 'stop_s'):
+        print(f'  {k} samples: {", ".join(f"{s[k]:.2f}" for s in r["samples"])}')
+    print(f'  bags read back: {[s["messages"] for s in r["samples"]]} messages')
+    print('  per process, median [s]: ' + ', '.join(f'{a} -> {b}' for a, b in PHASES)
+          + '; CPU [s] to main, to built')
+    nan = float('nan')
+    for name, ph in r['procs'].items():
+        for key in ('built', 'ready', 'cpu built'):  # the marks are 'built <node name>', ...
+            ph.setdefault(key, next((v for k, v in ph.items() if k.startswith(key)), nan))
+        if ph['ready'] != ph['ready']:
+            ph['ready'] = ph['built']  # the plant and the recorder: their own checks
+        cells = [ph.get(b, nan) - ph.get(a, nan) for a, b in PHASES]
+        cpu = [ph.get('cpu main', nan), ph['cpu built']]
+        print(f'  {name:10s} ' + ' '.join(f'{c:6.2f}' for c in cells) + ' | '
+              + ' '.join(f'{c:5.2f}' for c in cpu))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--wingbeats', type=int, default=3000, help='wingbeats per run')
     ap.add_argument('--repeats', type=int, default=1, help='runs per figure (median)')
     ap.add_argument('--scenario', default=str(OPEN_LOOP))
     ap.add_argument('--out', help='folder for run logs (default: a temporary folder)')
-    ap.add_argument('--only', default=','.join(MEASURES),
-                    help='comma list of ' + ', '.join(MEASURES))
+    ap.add_argument('--only', default=','.join((*MEASURES, 'lifecycle')),
+                    help='comma list of ' + ', '.join((*MEASURES, 'lifecycle')))
+    ap.add_argument('--lifecycle', type=int, default=5, help='lifecycle runs (median)')
     a = ap.parse_args(argv)
-    only = tuple(k for k in a.only.split(',') if k)
+    only = tuple(k for k in a.only.split(',') if k and k != 'lifecycle')
+    if 'lifecycle' in a.only.split(','):
+        print_lifecycle(a.lifecycle, a.out and os.path.join(a.out, 'lifecycle'))
+    if not only:
+        return 0
     r = measure(a.wingbeats, a.repeats, a.out, a.scenario, only)
     print(f'steady-state speed over the second half of {a.wingbeats} lockstep wingbeats, '
           f'median of {a.repeats}; logs in {r["out"]}')

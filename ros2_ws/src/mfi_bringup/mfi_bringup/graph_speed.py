@@ -125,16 +125,20 @@ def campaign_speed(n_experiments: int, n_wingbeats: int, jobs: int, out: Path) -
 MANEUVER = Path(__file__).resolve().parents[1] / 'scenarios' / 'yaw_90.yaml'
 #: The plant's log line when the pre-flight hold goes out (mfi_sim.plant_node).
 HOLD = 'published the pre-flight hold'
-_PHASE = re.compile(r'^\[phase\] (\d+\.\d+) (.*)$')
+_PHASE = re.compile(r'^\[phase\] (\d+\.\d+) (.*?)(?: \[cpu=(\d+\.\d+)\])?$')
 
 
 def _phases(log: Path) -> dict[str, float]:
-    """{label: wall time} of a node log's phase marks (mfi_common.phases), first of each."""
+    """{label: wall time} of a node log's phase marks (mfi_common.phases), first of each, and
+    {'cpu ' + label: CPU time so far}."""
     out: dict[str, float] = {}
     for line in log.read_text(errors='replace').splitlines():
         m = _PHASE.match(line)
         if m:
-            out.setdefault(m.group(2).split(' (')[0], float(m.group(1)))
+            label = m.group(2).split(' (')[0]
+            out.setdefault(label, float(m.group(1)))
+            if m.group(3):
+                out.setdefault(f'cpu {label}', float(m.group(3)))
     return out
 
 
@@ -162,7 +166,8 @@ def lifecycle_run(run_dir: Path, scenario: Path = MANEUVER) -> dict:
     hold, first = log_time(plant_log, HOLD), log_time(plant_log, FIRST_WINGBEAT)
     procs = {}
     for name, spawned in timing['spawned'].items():
-        ph = {k: v - t0 for k, v in _phases(Path(run_dir) / 'logs' / f'{name}.log').items()}
+        ph = {k: v if k.startswith('cpu') else v - t0
+              for k, v in _phases(Path(run_dir) / 'logs' / f'{name}.log').items()}
         ph['spawned'] = spawned - t0
         ph['gone'] = timing['gone'].get(name, timing['end']) - t0
         procs[name] = ph

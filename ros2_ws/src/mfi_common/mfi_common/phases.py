@@ -1,9 +1,10 @@
 """Phase timestamps of a process's start and stop, for measuring where the time goes (issue 12).
 
 With MFI_PHASE_TIMES=1 in the environment (the launcher passes its environment on to every node),
-`mark(label)` writes one line ``[phase] <wall time [s since the epoch]> <label>`` to stderr (a
-node's log); otherwise it does nothing, so the marks cost nothing in normal runs.
-mfi_bringup.graph_speed reads them back into the start-up and stop breakdowns of
+`mark(label)` writes one line ``[phase] <wall time [s since the epoch]> <label> [cpu=<s>]`` to
+stderr (a node's log), with the process's CPU time so far (user + system: less sensitive to the
+machine's load than the wall time); otherwise it does nothing, so the marks cost nothing in
+normal runs. mfi_bringup.graph_speed reads them back into the start-up and stop breakdowns of
 docs/performance.md. ROS-free.
 """
 
@@ -47,4 +48,5 @@ def mark(label: str) -> None:
         start = process_start_s()
         if start is not None:
             print(f'{PREFIX} {start:.3f} exec', file=sys.stderr, flush=True)
-    print(f'{PREFIX} {time.time():.6f} {label}', file=sys.stderr, flush=True)
+    cpu = sum(os.times()[:2])
+    print(f'{PREFIX} {time.time():.6f} {label} [cpu={cpu:.3f}]', file=sys.stderr, flush=True)
