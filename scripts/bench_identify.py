@@ -54,12 +54,18 @@ def graph(shapes: str, jobs: int, out: str | None) -> None:
     from mfi_bringup.graph_speed import campaign_speed, identify_graph_speed
 
     root = Path(out or tempfile.mkdtemp(prefix='bench_campaign_'))
-    rate, startup = identify_graph_speed(SPEED_WINGBEATS, root / 'speed')
-    print(f'identification graph: {rate:.0f} wingbeats/s steady ({SPEED_WINGBEATS} wingbeats), '
-          f'start-up {startup:.2f} s; load average {os.getloadavg()[0]:.2f}; logs in {root}')
+    runs = {}
     for shape in shapes.split(','):
         n, k = (int(v) for v in shape.split('x'))
-        r = campaign_speed(n, k, jobs, root / shape)
+        runs[shape] = (n, k, campaign_speed(n, k, jobs, root / shape))
+    # The graph's speed before and after the campaigns; the faster one (and its start-up) makes
+    # the floor: the lower floor, so the ratio is not flattered by a slow moment of the machine.
+    speeds = [identify_graph_speed(SPEED_WINGBEATS, root / f'speed-{i}') for i in range(2)]
+    rate, startup = max(speeds)
+    print(f'identification graph: {rate:.0f} wingbeats/s steady ({SPEED_WINGBEATS} wingbeats; '
+          f'samples {", ".join(f"{v:.0f}" for v, _ in speeds)}), start-up {startup:.2f} s; '
+          f'load average {os.getloadavg()[0]:.2f}; logs in {root}')
+    for n, k, r in runs.values():
         floor = r['wingbeats'] / rate + startup
         ratio = r['wall_s'] / floor
         print(f'campaign {n} x {k} wingbeats, --jobs {jobs}: {r["wall_s"]:.1f} s; floor '
