@@ -92,3 +92,46 @@ def test_schedule_needs_rows_of_four() -> None:
         ExcitationNode(context=ctx, parameter_overrides=[
             Parameter('kind', value='schedule'),
             Parameter('schedule', value=[0.0, 0.1, 0.2])])
+
+
+def test_each_flight_flies_its_own_schedule_and_no_reading_crosses_flights() -> None:
+    """schedule_flights: flight n (the wingbeat index going back on the sensor topics, a plant
+    reset) draws from the n-th schedule; an incomplete set of flight 0 (wingbeat 1 without its
+    ocelli reading) is not completed by flight 1's ocelli reading of wingbeat 1."""
+    rows = [[0.0, 0.1, 0.0, 0.0, 2.0, 0.2, 0.0, 0.0], [0.0, -0.3, 0.1, 0.1]]
+    with private_graph() as (ctx, executor):
+        node = ExcitationNode(context=ctx, parameter_overrides=[
+            Parameter('kind', value='schedule'),
+            Parameter('schedule', value=[v for r in rows for v in r]),
+            Parameter('schedule_flights', value=[len(r) // 4 for r in rows])])
+        test = rclpy.create_node('excitation_test', context=ctx)
+        commands = []
+        sub = test.create_subscription(KinematicCommand, topics.COMMAND, commands.append,
+                                       qos.WINGBEAT_QOS)
+        pubs = {t: test.create_publisher(c, t, qos.WINGBEAT_QOS) for t, c in (
+            (topics.OCELLI, OcelliReading), (topics.COMPASS, CompassReading),
+            (topics.HALTERES, HalteresReading))}
+        executor.add_node(node)
+        executor.add_node(test)
+        spin_until(executor, matched(sub, *pubs.values()), 'endpoints')
+
+        def send(k: int, skip: tuple[str, ...] = ()) -> None:
+            for topic, msg in _readings(k).items():
+                if topic not in skip:
+                    pubs[topic].publish(msg)
+
+        try:
+            for k in range(-1, 3):  # flight 0; wingbeat 1 without its ocelli reading
+                send(k, (topics.OCELLI,) if k == 1 else ())
+            spin_until(executor, lambda: len(commands) == 3, 'flight 0: commands 0, 1, 3')
+            send(-1)  # flight 1: the hold after the reset
+            spin_until(executor, lambda: len(commands) == 4, 'flight 1: command 0')
+            send(1, (topics.COMPASS, topics.HALTERES))  # mixed with flight 0's: a command 2
+            send(4)
+            spin_until(executor, lambda: len(commands) == 5, 'flight 1: command 5')
+        finally:
+            node.destroy_node()
+            test.destroy_node()
+    got = [(c.wingbeat_index, round(c.gamma, 6)) for c in commands]
+    assert got == [(0, 0.1), (1, 0.1), (3, 0.2), (0, -0.3), (5, -0.3)]
+    assert node.sync.flight == 1

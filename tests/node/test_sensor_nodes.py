@@ -151,3 +151,37 @@ def test_invalid_parameters(cls, name, value, words) -> None:
         for word in words:
             assert word in str(err.value), str(err.value)
         assert isinstance(err.value, (ParameterError, ValueError))
+
+
+@pytest.mark.parametrize('name', sorted(CASES))
+def test_a_plant_reset_starts_the_next_flight_with_its_own_seed(name) -> None:
+    """The index going back (a reset's new hold) starts flight 1: its readings are a fresh
+    stream of flight_seeds[1] (as the batch path's fresh SensorSuite), nothing of flight 0."""
+    cls, msg_type, topic, core_measure, estimate, make_core = CASES[name]
+    seeds = [SEED, SEED + 100]
+    wingbeats = _wingbeats()
+    with private_graph() as (ctx, executor):
+        node = cls(context=ctx, parameter_overrides=[Parameter('flight_seeds', value=seeds)])
+        test = rclpy.create_node('sensor_test', context=ctx)
+        got = []
+        sub = test.create_subscription(msg_type, topic, got.append, qos.WINGBEAT_QOS)
+        pub = test.create_publisher(type(wingbeats[0]), topics.PLANT_WINGBEAT, qos.WINGBEAT_QOS)
+        executor.add_node(node)
+        executor.add_node(test)
+        spin_until(executor, matched(pub, sub), 'endpoints')
+        core = make_core(node)
+        try:
+            flights = [wingbeats, wingbeats[:2]]  # flight 1 repeats flight 0's first wingbeats
+            for seed, flight in zip(seeds, flights, strict=True):
+                rng = sensor_generator(seed, name)
+                for msg in flight:
+                    want = len(got) + 1
+                    pub.publish(msg)
+                    spin_until(executor, lambda n=want: len(got) == n, 'a reading')
+                    s = conv.samples_from_msg(msg)
+                    np.testing.assert_array_equal(estimate(got[-1]),
+                                                  np.ravel(core_measure(core, s, rng)))
+            assert node.flight == 1 and node.published == len(wingbeats) + 2
+        finally:
+            node.destroy_node()
+            test.destroy_node()
