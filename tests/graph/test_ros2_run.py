@@ -27,6 +27,7 @@ BAD_PARAMETER = {
     ('mfi_sim', 'plant_node'): ('steps_per_wingbeat:=5', ['steps_per_wingbeat', '[100']),
     ('mfi_bringup', 'recorder_node'): ('storage:=zip', ['storage', 'mcap']),
     ('mfi_bringup', 'bag_replay_node'): ('liveness_timeout_s:=-1.0', ['liveness_timeout_s']),
+    ('mfi_bringup', 'flight_driver_node'): ('num_wingbeats:=0', ['num_wingbeats', '[1']),
     ('mfi_sensors', 'ocelli_node'): ('elevation_rad:=2.0', ['elevation_rad', '1.5708']),
     ('mfi_sensors', 'compass_node'): ('field_T:=1.0', ['field_T', '0.001']),
     ('mfi_sensors', 'halteres_node'): ('model:=bogus', ['model', 'coriolis']),
