@@ -16,7 +16,9 @@ Measures, in one run of this script (mfi_bringup.graph_speed, mfi_bringup.bare_c
 (e) lifecycle (issue 12 items 1-2): the 6-process maneuver graph (scenarios/yaw_90.yaml, one
     wingbeat) with phase marks (mfi_common.phases): launcher start to the pre-flight hold and to
     wingbeat 0, and the stop (the last wingbeat to every process gone and the bag closed; the bag
-    read back), medians of --lifecycle runs, and each process's phases.
+    read back), medians of --lifecycle runs, and each process's phases;
+(f) paced (item 5): the full graph paced at real time for --paced wingbeats: the latency from a
+    wingbeat's publish to its command's arrival at the plant (p50, p99, max) and the late count.
 
 Speed is steady state: every plant (real or bare) logs its wingbeats per wall second over the
 second half of the flight. Real time is the 150 Hz wingbeat. Targets (2-core machine): (a) >= 750
@@ -29,7 +31,7 @@ import argparse
 import contextlib
 import os
 
-from mfi_bringup.graph_speed import MEASURES, OPEN_LOOP, lifecycle, measure
+from mfi_bringup.graph_speed import MEASURES, OPEN_LOOP, lifecycle, measure, paced_latency
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 
 #: Targets of issue 5, item 11 [wingbeats/s] and the allowed ratio of (b) to (a).
@@ -38,6 +40,9 @@ TARGET_COMPOSED = 3750.0
 TARGET_RATIO = 1.3
 #: Issue 12 targets [s]: launcher start to the hold, to wingbeat 0; last wingbeat to all gone.
 TARGET_HOLD_S, TARGET_FIRST_S, TARGET_STOP_S = 1.5, 2.0, 0.5
+#: Issue 12 item 5: paced p99 latency [ms], and no late command.
+TARGET_P99_MS = 2.0
+EXTRA = ('lifecycle', 'paced')
 #: Per-process phases shown (from -> to, mfi_common.phases marks and the launcher's times).
 PHASES = (('spawned', 'main'), ('main', 'built'), ('built', 'ready'), ('stop requested', 'exit'),
           ('exit', 'gone'))
@@ -83,13 +88,26 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--repeats', type=int, default=1, help='runs per figure (median)')
     ap.add_argument('--scenario', default=str(OPEN_LOOP))
     ap.add_argument('--out', help='folder for run logs (default: a temporary folder)')
-    ap.add_argument('--only', default=','.join((*MEASURES, 'lifecycle')),
-                    help='comma list of ' + ', '.join((*MEASURES, 'lifecycle')))
+    ap.add_argument('--only', default=','.join((*MEASURES, *EXTRA)),
+                    help='comma list of ' + ', '.join((*MEASURES, *EXTRA)))
     ap.add_argument('--lifecycle', type=int, default=5, help='lifecycle runs (median)')
+    ap.add_argument('--paced', type=int, default=10_000, help='paced wingbeats (real time)')
     a = ap.parse_args(argv)
-    only = tuple(k for k in a.only.split(',') if k and k != 'lifecycle')
+    only = tuple(k for k in a.only.split(',') if k and k not in EXTRA)
     if 'lifecycle' in a.only.split(','):
         print_lifecycle(a.lifecycle, a.out and os.path.join(a.out, 'lifecycle'))
+    if 'paced' in a.only.split(','):
+        import tempfile
+        from pathlib import Path
+
+        where = Path(a.out or tempfile.mkdtemp(prefix='bench_paced_')) / 'paced'
+        r = paced_latency(a.paced, where)
+        ok = r['p99_ms'] < TARGET_P99_MS and r['late'] == 0
+        print(f'paced at real time, {a.paced} wingbeats (load average {os.getloadavg()[0]:.2f}): '
+              f'latency p50 {r["p50_ms"]:.3f} ms, p99 {r["p99_ms"]:.3f} ms, max '
+              f'{r["max_ms"]:.3f} ms over {r["count"]} commands, {r["late"]} late (target p99 < '
+              f'{TARGET_P99_MS:g} ms and none late: {"met" if ok else "NOT met"}); logs in '
+              f'{where}')
     if not only:
         return 0
     r = measure(a.wingbeats, a.repeats, a.out, a.scenario, only)

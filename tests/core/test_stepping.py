@@ -396,3 +396,17 @@ def test_no_reset_after_a_flight_fails_the_run_after_the_liveness_timeout() -> N
 def test_flights_need_lockstep_and_a_length(kw) -> None:
     with pytest.raises(PlantConfigError, match='num_flights'):
         config(**kw)
+
+
+def test_paced_latency_is_each_command_after_its_wingbeats_publish() -> None:
+    st = started(config(mode='paced'))
+    st.command(0, 'c0', now_s=0.0)  # answers the hold: no wingbeat publish to measure from
+    delays = [3 * DT, DT, 2 * DT, DT]
+    for k, delay in enumerate(delays):
+        assert flown(st.pace()) == [k]
+        st.published(k, k * 8 * DT)
+        st.command(k + 1, f'c{k + 1}', now_s=k * 8 * DT + delay)
+        st.command(k + 1, f'c{k + 1}', now_s=k * 8 * DT + 5 * DT)  # a repeat: not counted
+    lat = st.latency()
+    assert lat == {'p50_s': 2 * DT, 'p99_s': 3 * DT, 'max_s': 3 * DT, 'count': 4.0}
+    assert st.stats['late'] == 0

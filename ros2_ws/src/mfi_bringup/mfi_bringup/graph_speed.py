@@ -29,7 +29,7 @@ from .launcher import load_config
 from .launcher import run as launch
 
 __all__ = ['MEASURES', 'OPEN_LOOP', 'campaign_speed', 'identify_graph_speed', 'lifecycle',
-           'lifecycle_run', 'measure', 'run_graph']
+           'lifecycle_run', 'measure', 'paced_latency', 'run_graph']
 
 MEASURES = ('graph', 'bare', 'composed', 'bare_composed')
 OPEN_LOOP = Path(__file__).resolve().parents[1] / 'scenarios' / 'open_loop.yaml'
@@ -187,3 +187,25 @@ def lifecycle(repeats: int = 5, out: str | Path | None = None,
         keys = set.intersection(*(set(r['procs'][name]) for r in runs))
         procs[name] = {k: statistics.median(r['procs'][name][k] for r in runs) for k in keys}
     return {**med, 'samples': runs, 'procs': procs, 'out': str(out)}
+
+
+# ----------------------------------------------------------------------- paced latency (item 5)
+_LATENCY = re.compile(r'latency: p50 ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms over (\d+) '
+                      r'commands; late (\d+)')
+
+
+def paced_latency(num_wingbeats: int, run_dir: Path, scenario: Path = OPEN_LOOP) -> dict:
+    """The full graph in paced mode at real time: the plant's command latency figures [ms] (from
+    a wingbeat's publish to its command's arrival) and the late count."""
+    config = load_config(scenario)
+    config.setdefault('run', {}).update(num_wingbeats=num_wingbeats, mode='paced',
+                                        real_time_factor=1.0, domain_id='auto')
+    result = launch(config, run_dir, log=lambda *a: None)
+    if not result.ok:
+        raise RuntimeError(f'graph run failed: {result.reason}; see {run_dir}')
+    m = _LATENCY.search((Path(run_dir) / 'logs' / 'plant.log').read_text())
+    if not m:
+        raise RuntimeError(f'no latency line from the plant; see {run_dir}')
+    p50, p99, mx, n, late = m.groups()
+    return {'p50_ms': float(p50), 'p99_ms': float(p99), 'max_ms': float(mx), 'count': int(n),
+            'late': int(late)}

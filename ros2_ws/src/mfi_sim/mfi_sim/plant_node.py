@@ -150,7 +150,7 @@ class PlantNode(Node):
             self.stepper.rejected()
             self.get_logger().warn(f'rejected command ({self.stats["rejected"]} so far): {err}')
             return
-        self._do(self.stepper.command(cmd.index, cmd))
+        self._do(self.stepper.command(cmd.index, cmd, self._now()))
 
     def _do(self, decisions: list) -> None:
         for d in decisions:
@@ -227,6 +227,11 @@ class PlantNode(Node):
         if (speed := self.stepper.speed()) is not None:  # scripts/bench_graph.py reads this
             self.get_logger().info(f'speed: {speed[0]:.1f} wingbeats/s from wingbeat 0, '
                                    f'{speed[1]:.1f} wingbeats/s steady (second half)')
+        if (lat := self.stepper.latency()) is not None:  # paced; bench_graph reads this too
+            self.get_logger().info(
+                f"latency: p50 {lat['p50_s'] * 1e3:.3f} ms, p99 {lat['p99_s'] * 1e3:.3f} ms, "
+                f"max {lat['max_s'] * 1e3:.3f} ms over {lat['count']:.0f} commands; late "
+                f"{self.stats['late']}")
         self.done_code = 0
 
 

@@ -13,6 +13,8 @@ Modes (docs/interfaces.md, timing contract):
   (ignored), a later one is out of order (dropped). Command K of a K-wingbeat run finishes it.
 - paced: `pace()` flies one wingbeat per call with its command if it has arrived, else (late) the
   latest one received, as hardware holds its last input. Pacing starts once command 0 is in.
+  Given the arrival time, each command k + 1's latency from wingbeat k's publish (the loop's
+  round trip, which hardware needs well inside a wingbeat) is kept: `latency()`.
 
 Flights (lockstep, `num_flights` > 1: a campaign through one graph): a flight ends when its
 closing command (index `num_wingbeats`) comes; the stepper then waits for a reset
@@ -50,6 +52,9 @@ WATCH_START_FRACTION = 0.25
 #: Share of the liveness timeout between two repeats of the last wingbeat: a stalled node that
 #: resumes before the timeout gets a fresh repeat within this share of it.
 REASK_FRACTION = 0.05
+
+#: Paced: wingbeats whose publish time is kept for a command still to come.
+LATENCY_WINDOW = 64
 
 C = TypeVar('C')  # a command, opaque here
 
@@ -208,6 +213,7 @@ class _Run:
     upstream: dict[str, int] = field(default_factory=dict)  # latest index seen per sensor topic
     marks: dict[int, float | None] = field(default_factory=dict)  # speed marks [s]
     ended_s: float | None = None  # when the flight ended, waiting for a reset (flights)
+    published_s: dict[int, float] = field(default_factory=dict)  # paced: wingbeat -> publish
     stale: int | None = None  # the previous flight's closing command, if it has not come
 
 
@@ -224,6 +230,7 @@ class Stepper(Generic[C]):
         self.stats = {'commands': 0, 'rejected': 0, 'out_of_order': 0, 'repeats': 0, 'late': 0,
                       'hold_retries': 0, 'reasks': 0, 'stale': 0}
         self.flights_done = 0  # flights complete
+        self.latencies_s: list[float] = []  # paced: command k + 1 after wingbeat k's publish
         self.run = self._new_run()
 
     @property
@@ -298,13 +305,16 @@ class Stepper(Generic[C]):
             del run.pending[k]
         return self._fly(run.expected, command, late)
 
-    def command(self, index: int, command: C) -> list[Decision]:
-        """A valid command for wingbeat `index` arrived."""
+    def command(self, index: int, command: C, now_s: float | None = None) -> list[Decision]:
+        """A valid command for wingbeat `index` arrived (at `now_s`, for the paced latency)."""
         self.stats['commands'] += 1
         run = self.run
         if self.done:
             return []
         if self.config.mode == 'paced':
+            sent = run.published_s.pop(index - 1, None)
+            if now_s is not None and sent is not None and index not in run.pending:
+                self.latencies_s.append(now_s - sent)
             run.pending[index] = command
             return []
         if index < run.expected or run.ended_s is not None:
@@ -335,6 +345,9 @@ class Stepper(Generic[C]):
     def published(self, index: int, now_s: float) -> None:
         """Wingbeat `index` is out: the loop moved at `now_s`."""
         self.run.progress_s = now_s
+        if self.config.mode == 'paced':
+            self.run.published_s[index] = now_s
+            self.run.published_s.pop(index - LATENCY_WINDOW, None)  # never answered: bounded
         if index in self.run.marks:
             self.run.marks[index] = now_s
 
@@ -359,6 +372,16 @@ class Stepper(Generic[C]):
         return out
 
     # --- results --------------------------------------------------------------------------
+
+    def latency(self) -> dict[str, float] | None:
+        """Paced: the commands' latency from their wingbeat's publish [s]: p50, p99, max, count;
+        None before any."""
+        if not self.latencies_s:
+            return None
+        v = sorted(self.latencies_s)
+        def q(f: float) -> float:
+            return v[min(len(v) - 1, int(f * len(v)))]
+        return {'p50_s': q(0.5), 'p99_s': q(0.99), 'max_s': v[-1], 'count': float(len(v))}
 
     def speed(self) -> tuple[float, float] | None:
         """Wingbeats per second from wingbeat 0 to the last one flown, and over the second half
