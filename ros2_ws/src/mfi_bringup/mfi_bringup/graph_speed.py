@@ -8,19 +8,28 @@ lockstep flight, which excludes start-up, discovery and JIT warm-up):
 * bare: the bare chain of the same topology doing no work (mfi_bringup.bare_chain);
 * composed: the real graph in one process (run.composition: composed), recorder included;
 * bare_composed: the bare chain in one process, the floor of composed.
+
+And for the identification campaign through the graph (scripts/bench_identify.py --graph):
+:func:`campaign_speed` times `fly_graph` for a plan against its floor, the campaign's wingbeats
+at the steady speed of the identification graph (one long flight of scenarios/identify.yaml)
+plus one start-up (launcher start to the first wingbeat of that flight).
 """
 
 from __future__ import annotations
 
+import json
+import re
 import statistics
 import tempfile
+import time
 from pathlib import Path
 
 from .bare_chain import run_bare, steady_speed
 from .launcher import load_config
 from .launcher import run as launch
 
-__all__ = ['MEASURES', 'OPEN_LOOP', 'measure', 'run_graph']
+__all__ = ['MEASURES', 'OPEN_LOOP', 'campaign_speed', 'identify_graph_speed', 'lifecycle',
+           'lifecycle_run', 'measure', 'paced_latency', 'run_graph']
 
 MEASURES = ('graph', 'bare', 'composed', 'bare_composed')
 OPEN_LOOP = Path(__file__).resolve().parents[1] / 'scenarios' / 'open_loop.yaml'
@@ -61,3 +70,142 @@ def measure(num_wingbeats: int = 3000, repeats: int = 1, out: str | Path | None 
     result.update({f'{k}_samples': v for k, v in samples.items()})
     result['out'] = str(out)
     return result
+
+
+#: A log line's wall time (rclpy: "[INFO] [1765929600.123456789] [plant]: ...").
+_LOG_TIME = re.compile(r'\[(\d+\.\d+)\] \[[^\]]+\]: (.*)$')
+#: The plant's line when wingbeat 0 is flown (mfi_sim.plant_node).
+FIRST_WINGBEAT = 'flying: command 0 answered the hold'
+
+
+def log_time(text: str, marker: str) -> float | None:
+    """Wall time [s since the epoch] of the first log line containing `marker`."""
+    for line in text.splitlines():
+        m = _LOG_TIME.search(line)
+        if m and marker in m.group(2):
+            return float(m.group(1))
+    return None
+
+
+def identify_graph_speed(num_wingbeats: int, run_dir: Path) -> tuple[float, float]:
+    """One long flight of the identification graph (scenarios/identify.yaml as a campaign's job
+    flies it): its steady speed [wb/s] and its start-up [s], launcher start to wingbeat 0."""
+    import yaml
+
+    from .campaign_graph import TEMPLATE
+
+    config = yaml.safe_load(TEMPLATE.read_text())
+    config['run'].update(num_wingbeats=num_wingbeats, domain_id='auto')
+    config['nodes']['recorder']['parameters']['output'] = str(Path(run_dir).resolve() / 'bag')
+    t0 = time.time()
+    result = launch(config, run_dir, log=lambda *a: None)
+    if not result.ok:
+        raise RuntimeError(f'graph run failed: {result.reason}; see {run_dir}')
+    text = (Path(run_dir) / 'logs' / 'composed.log').read_text()
+    first = log_time(text, FIRST_WINGBEAT)
+    if first is None:
+        raise RuntimeError(f'no first-wingbeat line in {run_dir}')
+    return steady_speed(text, Path(run_dir)), first - t0
+
+
+def campaign_speed(n_experiments: int, n_wingbeats: int, jobs: int, out: Path) -> dict:
+    """Wall time of `fly_graph` for a default plan of that shape [s] and its wingbeats."""
+    from mfi_control.experiments import PlanConfig, plan_experiments
+
+    from .campaign_graph import fly_graph
+
+    exps = plan_experiments(PlanConfig(n_experiments=n_experiments, n_wingbeats=n_wingbeats))
+    t0 = time.monotonic()
+    fly_graph(exps, out, jobs)
+    return {'wall_s': time.monotonic() - t0, 'wingbeats': n_experiments * n_wingbeats}
+
+
+# ------------------------------------------------------------------- start-up and stop (item 1, 2)
+#: The maneuver graph of issue 12 items 1-2 (plant, three sensors, controller, recorder).
+MANEUVER = Path(__file__).resolve().parents[1] / 'scenarios' / 'yaw_90.yaml'
+#: The plant's log line when the pre-flight hold goes out (mfi_sim.plant_node).
+HOLD = 'published the pre-flight hold'
+_PHASE = re.compile(r'^\[phase\] (\d+\.\d+) (.*?)(?: \[cpu=(\d+\.\d+)\])?$')
+
+
+def _phases(log: Path) -> dict[str, float]:
+    """{label: wall time} of a node log's phase marks (mfi_common.phases), first of each, and
+    {'cpu ' + label: CPU time so far}."""
+    out: dict[str, float] = {}
+    for line in log.read_text(errors='replace').splitlines():
+        m = _PHASE.match(line)
+        if m:
+            label = m.group(2).split(' (')[0]
+            out.setdefault(label, float(m.group(1)))
+            if m.group(3):
+                out.setdefault(f'cpu {label}', float(m.group(3)))
+    return out
+
+
+def lifecycle_run(run_dir: Path, scenario: Path = MANEUVER) -> dict:
+    """One 1-wingbeat run of `scenario` with phase marks: launcher start to the hold and to
+    wingbeat 0, the stop (wingbeat 0, the last, to every process gone and the bag closed) and
+    each process's phases [s from the launcher's start]; RuntimeError if it failed or its bag
+    does not read."""
+    import os
+
+    from mfi_common import bags
+
+    from .launcher import load_config
+
+    config = load_config(scenario)
+    config.setdefault('run', {}).update(num_wingbeats=1, domain_id='auto')
+    env = dict(os.environ, MFI_PHASE_TIMES='1')
+    result = launch(config, run_dir, env=env, log=lambda *a: None)
+    if not result.ok:
+        raise RuntimeError(f'graph run failed: {result.reason}; see {run_dir}')
+    summary = bags.bag_summary(result.bag)  # the bag is complete and reads
+    timing = json.loads((Path(run_dir) / 'timing.json').read_text())
+    t0 = timing['start']
+    plant_log = (Path(run_dir) / 'logs' / 'plant.log').read_text()
+    hold, first = log_time(plant_log, HOLD), log_time(plant_log, FIRST_WINGBEAT)
+    procs = {}
+    for name, spawned in timing['spawned'].items():
+        ph = {k: v if k.startswith('cpu') else v - t0
+              for k, v in _phases(Path(run_dir) / 'logs' / f'{name}.log').items()}
+        ph['spawned'] = spawned - t0
+        ph['gone'] = timing['gone'].get(name, timing['end']) - t0
+        procs[name] = ph
+    return {'hold_s': hold - t0, 'first_s': first - t0, 'stop_s': timing['end'] - first,
+            'launcher_stop_s': timing['stop'] - t0, 'end_s': timing['end'] - t0,
+            'messages': sum(t.count for t in summary.topics), 'procs': procs}
+
+
+def lifecycle(repeats: int = 5, out: str | Path | None = None,
+              scenario: Path = MANEUVER) -> dict:
+    """`repeats` lifecycle runs: the medians of the figures and of each process's phases."""
+    out = Path(out) if out else Path(tempfile.mkdtemp(prefix='bench_lifecycle_'))
+    runs = [lifecycle_run(out / f'run-{i}', scenario) for i in range(repeats)]
+    med = {k: statistics.median(r[k] for r in runs) for k in ('hold_s', 'first_s', 'stop_s')}
+    procs: dict[str, dict[str, float]] = {}
+    for name in runs[0]['procs']:
+        keys = set.intersection(*(set(r['procs'][name]) for r in runs))
+        procs[name] = {k: statistics.median(r['procs'][name][k] for r in runs) for k in keys}
+    return {**med, 'samples': runs, 'procs': procs, 'out': str(out)}
+
+
+# ----------------------------------------------------------------------- paced latency (item 5)
+_LATENCY = re.compile(r'latency: p50 ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms over (\d+) '
+                      r'commands; late (\d+)')
+
+
+def paced_latency(num_wingbeats: int, run_dir: Path, scenario: Path = OPEN_LOOP) -> dict:
+    """The full graph in paced mode at real time: the plant's command latency figures [ms] (from
+    a wingbeat's publish to its command's arrival) and the late count."""
+    config = load_config(scenario)
+    config.setdefault('run', {}).update(num_wingbeats=num_wingbeats, mode='paced',
+                                        real_time_factor=1.0, domain_id='auto')
+    result = launch(config, run_dir, log=lambda *a: None)
+    if not result.ok:
+        raise RuntimeError(f'graph run failed: {result.reason}; see {run_dir}')
+    m = _LATENCY.search((Path(run_dir) / 'logs' / 'plant.log').read_text())
+    if not m:
+        raise RuntimeError(f'no latency line from the plant; see {run_dir}')
+    p50, p99, mx, n, late = m.groups()
+    return {'p50_ms': float(p50), 'p99_ms': float(p99), 'max_ms': float(mx), 'count': int(n),
+            'late': int(late)}

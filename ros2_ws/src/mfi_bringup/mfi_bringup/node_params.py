@@ -10,10 +10,10 @@ from mfi_common.param_spec import ParamSpec
 #: Default recording: every topic of the graph but the start-up barrier (its latched heartbeats
 #: are start-up chatter, not run data).
 DEFAULT_TOPICS = [name for name in bags.TOPIC_TYPES if name != topics.READY]
-#: Topics a run may lack: recorded when present, not waited for. The position setpoint and the
-#: mocap streams exist only in graphs with a position controller or the mocap node; when they do,
-#: no sample is lost all the same, because their publishers wait for the recorder's subscription
-#: (expected_subscribers) before the plant starts.
+#: Topics a run may lack: recorded when present, not waited for (the attitude setpoint, and the
+#: 6-DOF topics, which an attitude-only graph has no publisher of: waiting for them would hold the
+#: start-up barrier until its timeout). When they do exist no sample is lost all the same: their
+#: publishers wait for the recorder's subscription (expected_subscribers) before the plant starts.
 DEFAULT_OPTIONAL = [topics.SETPOINT, topics.POSITION_SETPOINT, topics.MOCAP_POSE,
                     topics.MOCAP_TWIST, topics.MOCAP_WINGBEAT]
 #: Default segment period [s of sim time]: 75 wingbeats at the nominal 150 Hz. A SIGKILL loses at
@@ -74,4 +74,16 @@ BAG_REPLAY_PARAMS = (
     ParamSpec('wait_for', [''],
               'Nodes whose ready Heartbeat is awaited before the first wingbeat.'),
     ParamSpec('compare_commands', True, "Compare received commands with the bag's."),
+)
+
+# ------------------------------------------------------------------------------ flight driver
+#: Numbers per flight of `resets`: roll, pitch, yaw [rad], body rates x, y, z [rad/s].
+RESET_ROW = 6
+FLIGHT_DRIVER_PARAMS = (
+    ParamSpec('num_wingbeats', 1, "Wingbeats per flight: command index num_wingbeats (the "
+              "plant's num_wingbeats) closes a flight.", low=1, high=10_000_000),
+    ParamSpec('resets', [0.0] * RESET_ROW,
+              'Initial state of flight 1, 2, ...: flat rows of (roll, pitch, yaw [rad], w_x, '
+              'w_y, w_z [rad/s, body]); flight 0 starts from the plant\'s initial.* parameters.'),
+    ParamSpec('reset_thorax', True, "Reset: the plant's initial.thorax again (else keep it)."),
 )

@@ -1,8 +1,8 @@
 """Start-up barrier: no message is published before its subscribers are matched.
 
 Every node reports on /mfi/ready (Heartbeat, latched) once each of its publishers has matched every
-subscription the graph shows on its topic (at least one) and each of its subscriptions every
-publisher (at least one). The plant (or a
+subscription the graph shows on its topic (at least one), each of its subscriptions every
+publisher (at least one) and each of its service clients its service. The plant (or a
 driver) starts the first wingbeat only when every node it waits for has reported ready and its own
 publishers are matched. Checks run on a steady-clock timer, never a sleep.
 
@@ -21,6 +21,7 @@ from rclpy.node import Node
 
 from mfi_common import topics
 from mfi_common.param_spec import EXPECTED_SUBSCRIBERS
+from mfi_common.phases import mark
 from mfi_msgs.msg import Heartbeat
 
 from . import qos
@@ -70,10 +71,11 @@ class ReadyReporter:
     views) passes minimum 0 and is ready once it has what the graph expects."""
 
     def __init__(self, node: Node, publishers: Iterable = (),
-                 subscriptions: Iterable = ()) -> None:
+                 subscriptions: Iterable = (), clients: Iterable = ()) -> None:
         self._node = node
         self._pubs = [p if isinstance(p, tuple) else (p, 1) for p in publishers]
         self._subs = list(subscriptions)
+        self._clients = list(clients)  # service clients: ready once their service is
         self._expected = declare_expected_subscribers(node)
         self._out = node.create_publisher(Heartbeat, topics.READY, qos.READY_QOS)
         self._last: tuple | None = None
@@ -92,7 +94,8 @@ class ReadyReporter:
                    >= subscribers_needed(node, p, self._expected, minimum))
         subs = sum(1 for s in self._subs if s.get_publisher_count()
                    >= max(1, node.count_publishers(s.topic_name)))
-        ready = pubs == len(self._pubs) and subs == len(self._subs)
+        ready = (pubs == len(self._pubs) and subs == len(self._subs)
+                 and all(c.service_is_ready() for c in self._clients))
         state = (ready, pubs, subs)
         if state != self._last:
             msg = Heartbeat(node_name=self._node.get_fully_qualified_name(), ready=ready,
@@ -100,6 +103,8 @@ class ReadyReporter:
             msg.header.stamp = self._node.get_clock().now().to_msg()
             self._out.publish(msg)
             self._last = state
+            if ready:
+                mark(f'ready {self._node.get_name()}')
         self.ready = ready
 
 
