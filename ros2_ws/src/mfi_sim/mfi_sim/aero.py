@@ -223,3 +223,133 @@ def wing_loads(
         ]
     )
     return out[:, :3], out[:, 3:]
+
+
+# --- 6-DOF: the blade element with the body's motion in the wing velocity -----------------------
+#
+# In free flight (``flight.dof = '6dof'``) each blade element at span r moves through the air with
+#
+#     U(r) = v_b + w x (h + r e_r) + r phi' e_t        (body frame; v_b = R^T (v - wind))
+#
+# so the loads no longer separate into planform moments: the span integrals are quadratures over
+# strips. Only U's components in the section plane (e_t, e_z) count (spanwise flow is neglected,
+# as in every quasi-steady blade-element model). With the chord c = (sin varphi, -cos varphi) in
+# (t, z) the angle of attack is alpha = atan2(|c x U|, |c . U|) (= |pi/2 - |varphi|| at
+# U = r phi' e_t), the drag -1/2 rho C_D c |U| U, the lift -sign((c . U)(c x U)) 1/2 rho C_L c |U|
+# (-U_z, U_t) (perpendicular to U, on the side of the flat plate's normal force component), the
+# rotational force -C_rot rho |U| varphi' c^2 along e_n; all at the centre of pressure of the
+# element's own alpha. Added mass is the wing's own acceleration as in the attitude model (the
+# body's acceleration, ~g against phi'' r ~ 1e4 m/s^2, is neglected).
+#
+# Quadrature: K Gauss-Jacobi nodes for the weight c(r) (exact for polynomials of degree 2K - 1
+# times c), and on the same nodes the interpolatory weights for c^2 and c^3 (exact to degree
+# K - 1). At zero body velocity the integrands are polynomials of degree <= 3 (c weight) and <= 2
+# (c^2, c^3 weights), so K >= 3 reproduces :func:`wing_load` to rounding.
+
+
+def _gauss_jacobi_unit(k: int, a: float, b: float) -> tuple[NDArray, NDArray]:
+    """Nodes and weights on [0, 1] for the weight x^a (1 - x)^b."""
+    from scipy.special import roots_jacobi
+
+    t, w = roots_jacobi(k, b, a)  # weight (1 - t)^b (1 + t)^a on [-1, 1]
+    return 0.5 * (1.0 + t), w * 2.0 ** (-(a + b + 1.0))
+
+
+def strip_quadrature(aero: AeroParams, k: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Blade strips of one wing: nodes r_j [m] (k,) and weights (3, k) such that
+    ``sum_j W[m - 1, j] f(r_j) ~ int_0^R c(r)^m f(r) dr`` for m = 1, 2, 3.
+
+    Row 0: Gauss-Jacobi for c(r); rows 1, 2: interpolatory weights for c^2, c^3 on those nodes.
+    """
+    p, q = beta_shape(aero.r1, aero.r2)
+    R = aero.wing_length_m
+    scale = aero.mean_chord_m * math.gamma(p + q) / (math.gamma(p) * math.gamma(q))
+    x, w1 = _gauss_jacobi_unit(k, p - 1.0, q - 1.0)
+    W = np.empty((3, k))
+    W[0] = scale * R * w1
+    for m in (2, 3):
+        y, wy = _gauss_jacobi_unit(k + 1, m * (p - 1.0), m * (q - 1.0))
+        lag = np.ones((k, y.size))  # Lagrange basis of the nodes x at the points y
+        for j in range(k):
+            for i in range(k):
+                if i != j:
+                    lag[j] *= (y - x[i]) / (x[j] - x[i])
+        W[m - 1] = scale**m * R * (lag @ wy)
+    return R * x, W
+
+
+@nb.njit(cache=True, fastmath=FASTMATH)
+def wing_load_6dof(
+    side, phi, vphi, dphi, dvphi, ddphi, ddvphi, hx, hy, hz, vx, vy, vz, wx, wy, wz, C, SR, SW,
+):  # fmt: skip
+    """Aerodynamic force and torque of one wing on the body with the body's motion, body frame.
+
+    As :func:`wing_load`, plus (vx, vy, vz) the CoM's velocity relative to the air [m/s] and
+    (wx, wy, wz) the body rate [rad/s], both body frame; SR (K,) strip spans [m] and SW (3, K)
+    weights from :func:`strip_quadrature`. Returns (Fx, Fy, Fz, Tx, Ty, Tz) [N, N m].
+    """
+    sp, cp = math.sin(phi), math.cos(phi)
+    sv, cv = math.sin(vphi), math.cos(vphi)
+    rho = C[I_RHO]
+    x0 = C[I_X0]
+    # U(r) in the section plane, linear in r: (a_t + r b_t, a_z + r b_z), using
+    # (w x e_r) . e_t = -s w_z and (w x e_r) . e_z = s (w . e_t).
+    ox = vx + (wy * hz - wz * hy)
+    oy = vy + (wz * hx - wx * hz)
+    oz = vz + (wx * hy - wy * hx)
+    u_a_t = ox * cp - side * oy * sp
+    u_a_z = oz
+    u_b_t = dphi - side * wz
+    u_b_z = side * (wx * cp - side * wy * sp)
+    k_tr = 0.5 * rho if C[I_SW_TR] != 0.0 else 0.0
+    k_rot = -C[I_C_ROTCOEF] * rho * dvphi if C[I_SW_ROT] != 0.0 else 0.0
+    ft_t = ft_z = at_t = at_z = bt_t = bt_z = 0.0  # translational: force, span and chord moments
+    fr = ar = br = 0.0  # rotational (along e_n)
+    for j in range(SR.shape[0]):
+        r = SR[j]
+        ut = u_a_t + r * u_b_t
+        uz = u_a_z + r * u_b_z
+        us = math.sqrt(ut * ut + uz * uz)
+        dot = sv * ut - cv * uz
+        crs = sv * uz + cv * ut
+        alpha = math.atan2(abs(crs), abs(dot))
+        dcp = CP_SLOPE * alpha / math.pi + CP_OFFSET - x0  # centre of pressure from the axis
+        cl = CL0 + CL1 * math.sin(CL_K * alpha - CL_PHASE_RAD)
+        cd = CD0 - CD1 * math.cos(CD_K * alpha - CD_PHASE_RAD)
+        sl = -cl * _sign(dot * crs)
+        e_t = k_tr * us * (-cd * ut - sl * uz)
+        e_z = k_tr * us * (-cd * uz + sl * ut)
+        w1 = SW[0, j]
+        w2 = SW[1, j]
+        ft_t += w1 * e_t
+        ft_z += w1 * e_z
+        at_t += w1 * r * e_t
+        at_z += w1 * r * e_z
+        bt_t += w2 * dcp * e_t
+        bt_z += w2 * dcp * e_z
+        e_n = k_rot * us
+        fr += w2 * e_n
+        ar += w2 * r * e_n
+        br += SW[2, j] * dcp * e_n
+    f_am1 = f_am2 = 0.0
+    if C[I_SW_AM] != 0.0:
+        k = -0.25 * math.pi * rho
+        f_am1 = k * (ddphi * cv - dphi * dvphi * sv) * C[I_K_ROT]
+        f_am2 = k * (0.5 - x0) * ddvphi * C[I_K_AM2]
+    fn = fr + f_am1 + f_am2
+    rn = ar + C[I_R_ROT] * f_am1 + C[I_R_AM2] * f_am2
+    dn = br + (0.5 - x0) * (C[I_C_ROT] * f_am1 + C[I_C_AM2] * f_am2)
+    f_t = ft_t + fn * cv
+    f_z = ft_z + fn * sv
+    a_t = at_t + rn * cv
+    a_z = at_z + rn * sv
+    b_t = bt_t + dn * cv
+    b_z = bt_z + dn * sv
+    g = sv * b_z + cv * b_t
+    Fx = f_t * cp
+    Fy = -side * f_t * sp
+    Fz = f_z
+    Tx = side * (a_z * cp - g * sp) + (hy * Fz - hz * Fy)
+    Ty = -(g * cp + a_z * sp) + (hz * Fx - hx * Fz)
+    Tz = -side * a_t + (hx * Fy - hy * Fx)
+    return Fx, Fy, Fz, Tx, Ty, Tz

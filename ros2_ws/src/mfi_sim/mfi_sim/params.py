@@ -82,7 +82,8 @@ class BodyParams:
 
     Attributes
     ----------
-    mass_kg : body mass [kg]; 100 mg (paper). Used only for the weight the lift is compared with.
+    mass_kg : body mass [kg]; 100 mg (paper). The weight the lift is compared with; in 6-DOF
+        (``flight.dof``) the mass of Newton's law.
     inertia_kg_m2 : body inertia J about the CoM in body axes [kg m^2], 3x3 symmetric positive
         definite; default diag(4.2, 6.9, 4.2)e-10 (physics notes: 11 x 4 x 4 mm ellipsoid at 45 deg
         body angle, in stroke-plane axes).
@@ -228,6 +229,94 @@ class NumericsParams:
             )
 
 
+#: Standard gravity [m/s^2] (CGPM 1901, exact by definition).
+STANDARD_GRAVITY_M_S2 = 9.80665
+#: The plant's degrees of freedom: the paper's attitude-only plant, or free flight.
+DOF_MODES = ('attitude', '6dof')
+#: Blade strips per wing in 6-DOF: 3 is the fewest that reproduce the planform moments exactly
+#: at zero body velocity (Gauss-Jacobi on c(r), exact to degree 5; the c^2 and c^3 moments by
+#: interpolatory weights on the same nodes, exact to degree 2); accuracy in docs/plant.md.
+DEFAULT_BLADE_STRIPS = 3
+#: Most blade strips allowed (the interpolatory weights stay well conditioned up to here).
+MAX_BLADE_STRIPS = 32
+
+
+def _vector3(name: str, value: object) -> None:
+    a = _finite(name, value)
+    if a.shape != (3,):
+        raise PlantConfigError(f'{name} must have 3 entries, got shape {a.shape}')
+
+
+@dataclass(frozen=True)
+class FlightParams:
+    """Degrees of freedom, gravity and wind (6-DOF free flight; docs/plant.md).
+
+    Attributes
+    ----------
+    dof : 'attitude' (default: the paper's plant, the body rotates about a fixed CoM, the loads
+        see no body motion) or '6dof' (Newton's law for the CoM with gravity, and the body's
+        velocity relative to the air and its rate in every blade element's velocity).
+    gravity_m_s2 : |g| [m/s^2], along -z of the fixed frame (REP 103, z up); 6dof only.
+    wind_m_s : constant wind velocity [m/s, fixed frame].
+    wind_step_m_s, wind_step_time_s : a wind step [m/s, fixed frame] added from that time [s] on
+        (default: none, at t = inf).
+    gust_m_s, gust_start_s, gust_duration_s : a 1-cosine gust, peak [m/s, fixed frame], added as
+        gust (1 - cos(2 pi (t - start) / duration)) / 2 for start <= t <= start + duration.
+        The wind is evaluated once per wingbeat, at its start time, and held for the wingbeat
+        (the plant steps wingbeat by wingbeat; a gust shorter than a few wingbeats is not
+        resolved).
+    blade_strips : strips per wing of the 6-DOF blade-element quadrature (3..32).
+    """
+
+    dof: str = 'attitude'
+    gravity_m_s2: float = STANDARD_GRAVITY_M_S2
+    wind_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    wind_step_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    wind_step_time_s: float = math.inf
+    gust_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gust_start_s: float = 0.0
+    gust_duration_s: float = 1.0
+    blade_strips: int = DEFAULT_BLADE_STRIPS
+
+    def __post_init__(self) -> None:
+        if self.dof not in DOF_MODES:
+            raise PlantConfigError(
+                f'flight.dof must be one of {list(DOF_MODES)}, got {self.dof!r}')
+        _finite('flight.gravity_m_s2', self.gravity_m_s2)
+        if self.gravity_m_s2 < 0.0:
+            raise PlantConfigError(f'flight.gravity_m_s2 must be >= 0, got {self.gravity_m_s2!r}')
+        for name in ('wind_m_s', 'wind_step_m_s', 'gust_m_s'):
+            _vector3(f'flight.{name}', getattr(self, name))
+        if math.isnan(float(self.wind_step_time_s)):
+            raise PlantConfigError('flight.wind_step_time_s must be a time [s] or inf, got nan')
+        _finite('flight.gust_start_s', self.gust_start_s)
+        _positive('flight.gust_duration_s', self.gust_duration_s)
+        n = self.blade_strips
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not (
+                DEFAULT_BLADE_STRIPS <= n <= MAX_BLADE_STRIPS):
+            raise PlantConfigError(
+                f'flight.blade_strips must be an integer in [{DEFAULT_BLADE_STRIPS}, '
+                f'{MAX_BLADE_STRIPS}], got {n!r}')
+
+    def wind_table(self) -> np.ndarray:
+        """This profile as one row of :func:`wind_velocity`'s table (12,)."""
+        return np.array([*self.wind_m_s, *self.wind_step_m_s, self.wind_step_time_s,
+                         *self.gust_m_s, self.gust_start_s, self.gust_duration_s], dtype=float)
+
+    def wind_at(self, t_s: float) -> np.ndarray:
+        """Wind velocity [m/s, fixed frame] at time t_s [s] (constant + step + gust)."""
+        return wind_velocity(np.array([t_s]), self.wind_table()[None, :])[0]
+
+
+def wind_velocity(t_s: np.ndarray, table: np.ndarray) -> np.ndarray:
+    """Wind [m/s, fixed frame] (N, 3) at times t_s (N,) of N profiles (table (N, 12) of
+    :meth:`FlightParams.wind_table`): constant + step (from its time on) + 1-cosine gust."""
+    w = table[:, 0:3] + (t_s >= table[:, 6])[:, None] * table[:, 3:6]
+    x = (t_s - table[:, 10]) / table[:, 11]
+    bump = np.where((x >= 0.0) & (x <= 1.0), 0.5 * (1.0 - np.cos(2.0 * math.pi * x)), 0.0)
+    return w + bump[:, None] * table[:, 7:10]
+
+
 @dataclass(frozen=True)
 class PlantConfig:
     """Everything the plant needs."""
@@ -237,10 +326,11 @@ class PlantConfig:
     kinematics: KinematicsParams = field(default_factory=KinematicsParams)
     aero: AeroParams = field(default_factory=AeroParams)
     numerics: NumericsParams = field(default_factory=NumericsParams)
+    flight: FlightParams = field(default_factory=FlightParams)
 
 
 _SECTIONS = {'body': BodyParams, 'thorax': ThoraxParams, 'kinematics': KinematicsParams,
-             'aero': AeroParams, 'numerics': NumericsParams}
+             'aero': AeroParams, 'numerics': NumericsParams, 'flight': FlightParams}
 
 
 def _as_tuples(value: object) -> object:

@@ -47,7 +47,7 @@ from . import dynamics as _dynamics
 from .dynamics import FASTMATH, reorthonormalise, rkmk4_step
 from .errors import PlantConfigError
 from .kinematics import desired_motion, g_basis, motion_tensor
-from .params import PlantConfig
+from .params import PlantConfig, wind_velocity
 
 __all__ = [
     'BatchPlant',
@@ -397,7 +397,8 @@ def wingbeat_kernel(
 KERNEL_SOURCES = (Path(__file__), Path(_aero.__file__), Path(_dynamics.__file__))
 
 
-def flush_stale_kernel_cache(dispatchers, sources=KERNEL_SOURCES) -> bool:
+def flush_stale_kernel_cache(dispatchers, sources=KERNEL_SOURCES,
+                             stamp_name: str = 'plant.kernel_sources.sha256') -> bool:
     """Drop the on-disk numba cache of `dispatchers` if any of `sources` changed; True if so.
 
     numba keys a cached function on its own file only, but the kernel compiles aero.py and
@@ -408,7 +409,7 @@ def flush_stale_kernel_cache(dispatchers, sources=KERNEL_SOURCES) -> bool:
     caches = [d._cache for d in dispatchers if getattr(d, '_cache', None) is not None]
     if not caches:
         return False
-    stamp = Path(caches[0]._cache_path) / 'plant.kernel_sources.sha256'
+    stamp = Path(caches[0]._cache_path) / stamp_name
     try:
         if stamp.read_text() == digest:
             return False
@@ -445,6 +446,8 @@ class PlantState:
     wing_rate_rad_s : (..., 2, 2) their rates [rad/s].
     t_s : (...) time at the current wingbeat boundary [s].
     index : number of wingbeats done (the next result gets this index).
+    position_m : (..., 3) CoM position [m; fixed frame, REP 103, z up] (None: zero).
+    velocity_m_s : (..., 3) CoM velocity [m/s; fixed frame] (None: zero; zero in attitude mode).
     """
 
     R: NDArray[np.float64]
@@ -453,6 +456,8 @@ class PlantState:
     wing_rate_rad_s: NDArray[np.float64]
     t_s: NDArray[np.float64]
     index: int = 0
+    position_m: NDArray[np.float64] | None = None
+    velocity_m_s: NDArray[np.float64] | None = None
 
     def copy(self) -> PlantState:
         """Deep copy."""
@@ -477,6 +482,9 @@ class WingbeatResult:
     mean_euler_rad (..., 3), mean_omega_rad_s (..., 3), mean_torque_body_Nm (..., 3),
     mean_force_body_N (..., 3) : means over the n samples (Euler: see
     :func:`mfi_common.rotation.mean_euler_angles`).
+    position_m, velocity_m_s : (..., n, 3) CoM position [m] and velocity [m/s], fixed frame
+    (attitude mode: the held initial position, zero velocity).
+    mean_position_m, mean_velocity_m_s : (..., 3) their means over the n samples.
     """
 
     index: int
@@ -491,6 +499,18 @@ class WingbeatResult:
     mean_omega_rad_s: NDArray[np.float64]
     mean_torque_body_Nm: NDArray[np.float64]  # noqa: N815 (unit suffix, docs/architecture.md)
     mean_force_body_N: NDArray[np.float64]  # noqa: N815 (unit suffix, docs/architecture.md)
+    position_m: NDArray[np.float64] | None = None
+    velocity_m_s: NDArray[np.float64] | None = None
+    mean_position_m: NDArray[np.float64] | None = None
+    mean_velocity_m_s: NDArray[np.float64] | None = None
+
+
+#: WingbeatResult's per-insect fields (all but the index), in the order Plant unpacks them.
+RESULT_FIELDS = (
+    't_s', 'R', 'omega_rad_s', 'thorax_input_uNm', 'wing_angle_rad', 'torque_body_Nm',
+    'force_body_N', 'mean_euler_rad', 'mean_omega_rad_s', 'mean_torque_body_Nm',
+    'mean_force_body_N', 'position_m', 'velocity_m_s', 'mean_position_m', 'mean_velocity_m_s',
+)
 
 
 def _check_rotation(name: str, R: NDArray) -> None:
@@ -554,6 +574,12 @@ class BatchPlant:
                     raise PlantConfigError(
                         f'insect_configs: every insect needs the {part} of config (one phase '
                         f'basis and Eq. 11 map per batch), got {getattr(x, part)}')
+            for name in ('dof', 'blade_strips'):
+                if getattr(x.flight, name) != getattr(c.flight, name):
+                    raise PlantConfigError(
+                        f'insect_configs: every insect needs the flight.{name} of config (one '
+                        f'kernel per batch), got {getattr(x.flight, name)!r}')
+        self.dof = c.flight.dof
         self.insect_configs = tuple(configs)
         self._TH = np.stack([_thorax_constants(x) for x in configs])
         k = c.kinematics
@@ -563,6 +589,14 @@ class BatchPlant:
         self._hinge = np.stack([h, h * np.array([1.0, -1.0, 1.0])], axis=1)
         self._J = np.array([x.body.inertia_kg_m2 for x in configs], dtype=float)
         self._Jinv = np.linalg.inv(self._J)
+        self._mass = np.array([x.body.mass_kg for x in configs], dtype=float)
+        self._grav = np.array([[0.0, 0.0, -x.flight.gravity_m_s2] for x in configs])
+        self._wind_table = np.stack([x.flight.wind_table() for x in configs])
+        strips = [_aero.strip_quadrature(x.aero, x.flight.blade_strips) for x in configs]
+        self._SR = np.stack([r for r, _ in strips])
+        self._SW = np.stack([w for _, w in strips])
+        self._Pos = np.zeros((N, 3))
+        self._Vel = np.zeros((N, 3))
         self._R = np.zeros((N, 3, 3))
         self._W = np.zeros((N, 3))
         self._X = np.zeros((N, 2, 4))
@@ -576,8 +610,10 @@ class BatchPlant:
         R0: ArrayLike | None = None,
         omega0_rad_s: ArrayLike | None = None,
         thorax: Literal['rest', 'keep', 'steady'] = 'rest',
+        position_m: ArrayLike | None = None,
+        velocity_m_s: ArrayLike | None = None,
     ) -> None:
-        """Set attitude, rate and time 0, wingbeat index 0.
+        """Set attitude, rate, position, velocity and time 0, wingbeat index 0.
 
         Parameters
         ----------
@@ -586,6 +622,9 @@ class BatchPlant:
         thorax : 'rest' puts both wings at rest at q = 0 (default); 'keep' keeps the thorax state;
             'steady' puts each wing on the symmetric Eq. 11 motion at phase 0 for the nominal
             frequency (no start-up transient).
+        position_m : (N, 3) or (3,) CoM position [m, fixed frame] (default zero).
+        velocity_m_s : (N, 3) or (3,) CoM velocity [m/s, fixed frame] (default zero; must be
+            zero in attitude mode, where the CoM does not move).
         """
         N = self.n_insects
         R = np.broadcast_to(np.eye(3) if R0 is None else np.asarray(R0, dtype=float), (N, 3, 3))
@@ -595,10 +634,14 @@ class BatchPlant:
         _check_rotation('R0', R)
         if not np.all(np.isfinite(W)):
             raise PlantConfigError('omega0_rad_s must be finite (no NaN or inf)')
+        pos = self._vector('position_m', position_m)
+        vel = self._vector('velocity_m_s', velocity_m_s)
         if thorax not in ('rest', 'keep', 'steady'):
             raise PlantConfigError(f"thorax must be 'rest', 'keep' or 'steady', got {thorax!r}")
         self._R[...] = R
         self._W[...] = W
+        self._Pos[...] = pos
+        self._Vel[...] = vel
         if thorax == 'rest':
             self._X[...] = 0.0
         elif thorax == 'steady':
@@ -610,6 +653,21 @@ class BatchPlant:
         self._t[...] = 0.0
         self._index = 0
 
+    def _vector(self, name: str, value: ArrayLike | None) -> NDArray[np.float64]:
+        """A per-insect 3-vector (N, 3) from None (zero), (3,) or (N, 3); velocity checked
+        against the mode."""
+        N = self.n_insects
+        v = np.zeros(3) if value is None else np.asarray(value, dtype=float)
+        if v.shape not in ((3,), (N, 3)):
+            raise PlantConfigError(f'{name} must have shape (3,) or ({N}, 3), got {v.shape}')
+        if not np.all(np.isfinite(v)):
+            raise PlantConfigError(f'{name} must be finite (no NaN or inf)')
+        if 'velocity' in name and self.dof == 'attitude' and np.any(v != 0.0):
+            raise PlantConfigError(
+                f"{name} must be zero in flight.dof 'attitude' (the CoM does not move); "
+                "use flight.dof '6dof'")
+        return np.broadcast_to(v, (N, 3))
+
     @property
     def state(self) -> PlantState:
         """A copy of the full state (leading insect axis)."""
@@ -620,6 +678,8 @@ class BatchPlant:
             wing_rate_rad_s=self._X[:, :, 2:] * MS_PER_S,
             t_s=self._t.copy(),
             index=self._index,
+            position_m=self._Pos.copy(),
+            velocity_m_s=self._Vel.copy(),
         )
 
     @state.setter
@@ -639,7 +699,11 @@ class BatchPlant:
             if not np.all(np.isfinite(a)):
                 raise PlantConfigError(f'{name} must be finite (no NaN or inf)')
             vals[name] = a
+        pos = self._vector('state.position_m', s.position_m)
+        vel = self._vector('state.velocity_m_s', s.velocity_m_s)
         self._R[...] = R
+        self._Pos[...] = pos
+        self._Vel[...] = vel
         self._W[...] = vals['state.omega_rad_s']
         self._X[:, :, :2] = vals['state.wing_angle_rad']
         self._X[:, :, 2:] = vals['state.wing_rate_rad_s'] / MS_PER_S
@@ -688,13 +752,16 @@ class BatchPlant:
         return self._step(cmd, record, out)
 
     def _sample_arrays(self, record: bool, out: WingbeatResult | None) -> tuple[NDArray, ...]:
-        """(t, R, omega, U, Q, tau, F) sample arrays: out's if it fits, else new ones."""
+        """(t, R, omega, U, Q, tau, F, position, velocity) sample arrays: out's if it fits, else
+        new ones."""
         N, n = self.n_insects, self.steps_per_wingbeat
-        if record and out is not None and out.R is not None and out.R.shape == (N, n, 3, 3):
+        if (record and out is not None and out.R is not None and out.R.shape == (N, n, 3, 3)
+                and out.position_m is not None):
             return (out.t_s, out.R, out.omega_rad_s, out.thorax_input_uNm, out.wing_angle_rad,
-                    out.torque_body_Nm, out.force_body_N)
+                    out.torque_body_Nm, out.force_body_N, out.position_m, out.velocity_m_s)
         m = n if record else 1
-        shapes = ((N, m, 3, 3), (N, m, 3), (N, m, 2, 2), (N, m, 2, 2), (N, m, 3), (N, m, 3))
+        shapes = ((N, m, 3, 3), (N, m, 3), (N, m, 2, 2), (N, m, 2, 2), (N, m, 3), (N, m, 3),
+                  (N, m, 3), (N, m, 3))
         if record:
             shapes = ((N, n), *shapes)
         # One block for all: a large batch's arrays then take few (huge) pages, where separate
@@ -709,13 +776,31 @@ class BatchPlant:
     def _step(self, cmd: NDArray, record: bool, out: WingbeatResult | None = None
               ) -> WingbeatResult:
         N, n = self.n_insects, self.steps_per_wingbeat
-        t, R_out, W_out, U_out, Q_out, tau_out, F_out = self._sample_arrays(record, out)
-        means = np.empty((N, 12))
-        wingbeat_kernel(
-            self._R, self._W, self._X, cmd, self._basis, self._TH, self._EQ11, self._AC,
-            self._hinge, self._J, self._Jinv, record,
-            R_out, W_out, U_out, Q_out, tau_out, F_out, means,
-        )  # fmt: skip
+        t, R_out, W_out, U_out, Q_out, tau_out, F_out, P_out, V_out = self._sample_arrays(
+            record, out)
+        if self.dof == 'attitude':
+            means = np.empty((N, 18))
+            wingbeat_kernel(
+                self._R, self._W, self._X, cmd, self._basis, self._TH, self._EQ11, self._AC,
+                self._hinge, self._J, self._Jinv, record,
+                R_out, W_out, U_out, Q_out, tau_out, F_out, means,
+            )  # fmt: skip
+            means[:, 12:15] = self._Pos  # the CoM is held
+            means[:, 15:18] = 0.0
+            if record:
+                P_out[...] = self._Pos[:, None, :]
+                V_out[...] = 0.0
+        else:
+            from .flight import N_MEANS, flight_kernel  # imports this module
+
+            means = np.empty((N, N_MEANS))
+            wind = wind_velocity(self._t, self._wind_table)  # held for the wingbeat
+            flight_kernel(
+                self._R, self._W, self._X, self._Pos, self._Vel, cmd, self._basis, self._TH,
+                self._EQ11, self._AC, self._hinge, self._J, self._Jinv, self._mass, self._grav,
+                wind, self._SR, self._SW, record,
+                R_out, W_out, U_out, Q_out, tau_out, F_out, P_out, V_out, means,
+            )  # fmt: skip
         dt = 1.0 / (cmd[:, 3] * n)
         if record:
             np.multiply(dt[:, None], np.arange(1, n + 1)[None, :], out=t)
@@ -724,7 +809,7 @@ class BatchPlant:
         idx = self._index
         self._index += 1
         if not record:
-            R_out = W_out = U_out = Q_out = tau_out = F_out = None
+            R_out = W_out = U_out = Q_out = tau_out = F_out = P_out = V_out = None
         return WingbeatResult(
             index=idx,
             t_s=t,
@@ -738,6 +823,10 @@ class BatchPlant:
             mean_omega_rad_s=means[:, 3:6],
             mean_torque_body_Nm=means[:, 6:9],
             mean_force_body_N=means[:, 9:12],
+            position_m=P_out,
+            velocity_m_s=V_out,
+            mean_position_m=means[:, 12:15],
+            mean_velocity_m_s=means[:, 15:18],
         )
 
 
@@ -762,15 +851,21 @@ class Plant:
         R0: ArrayLike | None = None,
         omega0_rad_s: ArrayLike | None = None,
         thorax: Literal['rest', 'keep', 'steady'] = 'rest',
+        position_m: ArrayLike | None = None,
+        velocity_m_s: ArrayLike | None = None,
     ) -> None:
-        """See :meth:`BatchPlant.reset` (R0 (3, 3), omega0_rad_s (3,))."""
+        """See :meth:`BatchPlant.reset` (R0 (3, 3), omega0_rad_s, position_m, velocity_m_s
+        (3,))."""
         if R0 is not None and np.asarray(R0).shape != (3, 3):
             raise PlantConfigError(f'R0 must have shape (3, 3), got {np.asarray(R0).shape}')
         if omega0_rad_s is not None and np.asarray(omega0_rad_s).shape != (3,):
             raise PlantConfigError(
                 f'omega0_rad_s must have shape (3,), got {np.asarray(omega0_rad_s).shape}'
             )
-        self._batch.reset(R0, omega0_rad_s, thorax)
+        for name, v in (('position_m', position_m), ('velocity_m_s', velocity_m_s)):
+            if v is not None and np.asarray(v).shape != (3,):
+                raise PlantConfigError(f'{name} must have shape (3,), got {np.asarray(v).shape}')
+        self._batch.reset(R0, omega0_rad_s, thorax, position_m, velocity_m_s)
 
     @property
     def state(self) -> PlantState:
@@ -783,6 +878,8 @@ class Plant:
             s.wing_rate_rad_s[0],
             s.t_s[0].copy(),
             s.index,
+            s.position_m[0],
+            s.velocity_m_s[0],
         )
 
     @state.setter
@@ -799,10 +896,6 @@ class Plant:
             index=r.index,
             **{
                 name: (None if getattr(r, name) is None else getattr(r, name)[0])
-                for name in (
-                    't_s', 'R', 'omega_rad_s', 'thorax_input_uNm', 'wing_angle_rad',
-                    'torque_body_Nm', 'force_body_N', 'mean_euler_rad', 'mean_omega_rad_s',
-                    'mean_torque_body_Nm', 'mean_force_body_N',
-                )
+                for name in RESULT_FIELDS
             },
         )  # fmt: skip

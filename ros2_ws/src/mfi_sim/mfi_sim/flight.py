@@ -1,0 +1,275 @@
+"""The 6-DOF wingbeat kernel (``flight.dof = '6dof'``): the body translates and its motion
+enters the aerodynamics (docs/plant.md, "6-DOF").
+
+Per insect and wingbeat, two passes as in the attitude kernel (:mod:`mfi_sim.plant`):
+
+1. Thorax (Eq. 9, RK4 as one linear map) at every sample; the wing state and acceleration are
+   kept per sample. The wing motion is still one-way: the thorax does not feel the body.
+2. Body: rotation (Eq. 1, RKMK4) and translation, ``m dv/dt = R F_body + m g`` with
+   ``g = (0, 0, -|g|)`` in the fixed frame, and the loads from
+   :func:`mfi_sim.aero.wing_load_6dof` with the body's velocity relative to the air
+   ``R^T (v - wind)`` and its rate. The loads now depend on the body state, so each step is one
+   PEC step at one load evaluation per sample: Predict the step-end body rate and air velocity
+   by an Euler step with the start loads, Evaluate the loads there, Correct by the attitude
+   kernel's step (RKMK4, torque linear over the step) and the exact integral of a force linear
+   over the step in the fixed frame (trapezoidal velocity, Simpson-like position). The step-end
+   loads are those of the predicted state (they are the next step's start loads). Second order
+   in the step (tested by step halving).
+
+The wind is one vector per insect and wingbeat (evaluated at the wingbeat's start).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numba as nb
+import numpy as np
+
+from . import aero as _aero
+from .dynamics import FASTMATH, _euler_rate, reorthonormalise
+from .plant import (
+    _MIRROR_LOAD,
+    _TH_UMAX,
+    KERNEL_SOURCES,
+    MS_PER_S,
+    TWO_PI,
+    _accel,
+    _inputs,
+    _rkmk4_inline,
+    _turn_angle,
+    _wrap_pi,
+    flush_stale_kernel_cache,
+    input_gains,
+    thorax_step_matrix,
+)
+
+_wing_load_6dof_inline = nb.njit(inline='always', fastmath=FASTMATH)(_aero.wing_load_6dof.py_func)
+#: Columns of the kernel's means: Euler, omega, torque, force (as the attitude kernel), then the
+#: position [m] and velocity [m/s] (fixed frame).
+N_MEANS = 18
+
+
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def _loads6(WS, i, AC, hinge, SR, SW, vx, vy, vz, wx, wy, wz, out):
+    """Both wings' force and torque (SI, body frame) into out (6,) at sample i of WS.
+
+    The right wing is the mirror image of a left wing (as :func:`mfi_sim.plant._wing_loads_both`)
+    with the body's velocity (a vector: y flips) and rate (a pseudo-vector: x, z flip) mirrored.
+    """
+    for m in range(6):
+        out[m] = 0.0
+    for wing in range(2):
+        mirror = 1.0 if wing == 0 else -1.0
+        r = _wing_load_6dof_inline(
+            1.0,
+            WS[i, wing, 0],
+            WS[i, wing, 1],
+            WS[i, wing, 2] * MS_PER_S,
+            WS[i, wing, 3] * MS_PER_S,
+            WS[i, wing, 4] * MS_PER_S * MS_PER_S,
+            WS[i, wing, 5] * MS_PER_S * MS_PER_S,
+            hinge[wing, 0],
+            mirror * hinge[wing, 1],
+            hinge[wing, 2],
+            vx, mirror * vy, vz,
+            mirror * wx, wy, mirror * wz,
+            AC, SR, SW,
+        )  # fmt: skip
+        for m in range(6):
+            out[m] += r[m] if wing == 0 else _MIRROR_LOAD[m] * r[m]
+
+
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def _air_velocity_body(R, vx, vy, vz, wind):
+    """R^T (v - wind): the CoM's velocity relative to the air, body frame [m/s]."""
+    ax, ay, az = vx - wind[0], vy - wind[1], vz - wind[2]
+    return (
+        R[0, 0] * ax + R[1, 0] * ay + R[2, 0] * az,
+        R[0, 1] * ax + R[1, 1] * ay + R[2, 1] * az,
+        R[0, 2] * ax + R[1, 2] * ay + R[2, 2] * az,
+    )
+
+
+@nb.njit(cache=True, fastmath=FASTMATH)
+def flight_kernel(
+    R, W, X, Pos, Vel, cmd, basis, TH, EQ11, AC, hinge, J, Jinv, mass, grav, wind, SR, SW,
+    record, R_out, W_out, U_out, Q_out, tau_out, F_out, P_out, V_out, means,
+):  # fmt: skip
+    """Advance N insects by one wingbeat each in 6 DOF, in place.
+
+    As :func:`mfi_sim.plant.wingbeat_kernel`, plus: Pos, Vel (N, 3) CoM position [m] and
+    velocity [m/s] (fixed frame); mass (N,) [kg]; grav (N, 3) gravity [m/s^2, fixed frame];
+    wind (N, 3) [m/s, fixed frame] for this wingbeat; SR (N, K), SW (N, 3, K) blade strips
+    (:func:`mfi_sim.aero.strip_quadrature`); P_out, V_out (N, n, 3) samples; means (N, 18).
+    """
+    N = R.shape[0]
+    n = (basis.shape[0] - 1) // 2
+    TH_all, AC_all, hinge_all, J_all, Jinv_all = TH, AC, hinge, J, Jinv
+    G = np.empty((2, 2, 5))
+    P = np.empty((4, 10))
+    xs = np.empty((2, 4))
+    u_prev = np.empty((2, 2))
+    WS = np.empty((n + 1, 2, 6))  # wing state and acceleration per sample (thorax units)
+    ld = np.empty(6)
+    ld1 = np.empty(6)
+    tau0 = np.empty(3)
+    taum = np.empty(3)
+    tau1 = np.empty(3)
+    E = np.empty((3, 3))
+    Rtmp = np.empty((3, 3))
+    Rk = np.empty((3, 3))
+    wk = np.empty(3)
+    s = np.empty(N_MEANS)  # running sums of the means
+    for k in range(N):
+        TH, AC, hinge = TH_all[k], AC_all[k], hinge_all[k]
+        J, Jinv = J_all[k], Jinv_all[k]
+        SRk, SWk = SR[k], SW[k]
+        umax = TH[_TH_UMAX]
+        f = cmd[k, 3]
+        om = TWO_PI * f / MS_PER_S  # rad/ms
+        h_ms = MS_PER_S / (f * n)
+        h = h_ms / MS_PER_S
+        input_gains(G, cmd[k, 0], cmd[k, 1], cmd[k, 2], om, EQ11, TH)
+        thorax_step_matrix(TH, h_ms, P)
+        # --- pass 1: thorax at the samples (state and acceleration kept) ---
+        for wing in range(2):
+            for m in range(4):
+                xs[wing, m] = X[k, wing, m]
+                WS[0, wing, m] = xs[wing, m]
+            u_prev[wing, 0], u_prev[wing, 1] = _inputs(G, wing, basis, 0, umax)
+            WS[0, wing, 4], WS[0, wing, 5] = _accel(
+                TH, xs[wing, 0], xs[wing, 1], xs[wing, 2], xs[wing, 3],
+                u_prev[wing, 0], u_prev[wing, 1],
+            )  # fmt: skip
+        for i in range(n):
+            jm = 2 * i + 1
+            j1 = 2 * i + 2
+            for wing in range(2):
+                ub0, ub1 = _inputs(G, wing, basis, jm, umax)
+                uc0, uc1 = _inputs(G, wing, basis, j1, umax)
+                ua0, ua1 = u_prev[wing, 0], u_prev[wing, 1]
+                q0, q1, v0, v1 = xs[wing, 0], xs[wing, 1], xs[wing, 2], xs[wing, 3]
+                for m in range(4):
+                    xs[wing, m] = (
+                        (P[m, 0] * q0 + P[m, 1] * q1) + (P[m, 2] * v0 + P[m, 3] * v1)
+                        + (P[m, 4] * ua0 + P[m, 5] * ua1) + (P[m, 6] * ub0 + P[m, 7] * ub1)
+                        + (P[m, 8] * uc0 + P[m, 9] * uc1)
+                    )  # fmt: skip
+                    WS[i + 1, wing, m] = xs[wing, m]
+                WS[i + 1, wing, 4], WS[i + 1, wing, 5] = _accel(
+                    TH, xs[wing, 0], xs[wing, 1], xs[wing, 2], xs[wing, 3], uc0, uc1
+                )
+                u_prev[wing, 0], u_prev[wing, 1] = uc0, uc1
+                if record:
+                    for m in range(2):
+                        U_out[k, i, wing, m] = u_prev[wing, m]
+                        Q_out[k, i, wing, m] = xs[wing, m]
+        # --- pass 2: body (rotation and translation), loads from the body state (PEC) ---
+        for i in range(3):
+            wk[i] = W[k, i]
+            for j in range(3):
+                Rk[i, j] = R[k, i, j]
+        px, py, pz = Pos[k, 0], Pos[k, 1], Pos[k, 2]
+        vx, vy, vz = Vel[k, 0], Vel[k, 1], Vel[k, 2]
+        gx, gy, gz = grav[k, 0], grav[k, 1], grav[k, 2]
+        inv_m = 1.0 / mass[k]
+        wind_k = wind[k]
+        bx, by, bz = _air_velocity_body(Rk, vx, vy, vz, wind_k)
+        _loads6(WS, 0, AC, hinge, SRk, SWk, bx, by, bz, wk[0], wk[1], wk[2], ld)
+        # the start force in the fixed frame [N]
+        f0x = Rk[0, 0] * ld[0] + Rk[0, 1] * ld[1] + Rk[0, 2] * ld[2]
+        f0y = Rk[1, 0] * ld[0] + Rk[1, 1] * ld[1] + Rk[1, 2] * ld[2]
+        f0z = Rk[2, 0] * ld[0] + Rk[2, 1] * ld[1] + Rk[2, 2] * ld[2]
+        for m in range(N_MEANS):
+            s[m] = 0.0
+        e0 = e1 = e2 = 0.0
+        pr_x = pr_y = pp_x = pp_y = py_x = py_y = 0.0
+        for i in range(n):
+            # predict: Euler step of the rate and velocity with the start loads
+            a0, a1, a2 = _euler_rate(wk[0], wk[1], wk[2], ld[3], ld[4], ld[5], J, Jinv)
+            qx, qy, qz = wk[0] + h * a0, wk[1] + h * a1, wk[2] + h * a2
+            ux, uy, uz = _air_velocity_body(
+                Rk, vx + h * (f0x * inv_m + gx), vy + h * (f0y * inv_m + gy),
+                vz + h * (f0z * inv_m + gz), wind_k)  # fmt: skip
+            # R^T at the step end ~ (I - h [w]x) R^T
+            bx = ux - h * (wk[1] * uz - wk[2] * uy)
+            by = uy - h * (wk[2] * ux - wk[0] * uz)
+            bz = uz - h * (wk[0] * uy - wk[1] * ux)
+            # evaluate
+            _loads6(WS, i + 1, AC, hinge, SRk, SWk, bx, by, bz, qx, qy, qz, ld1)
+            # correct
+            for m in range(3):
+                tau0[m] = ld[3 + m]
+                tau1[m] = ld1[3 + m]
+                taum[m] = 0.5 * (ld[3 + m] + ld1[3 + m])
+            _rkmk4_inline(Rk, wk, tau0, taum, tau1, J, Jinv, h, E, Rtmp)
+            f1x = Rk[0, 0] * ld1[0] + Rk[0, 1] * ld1[1] + Rk[0, 2] * ld1[2]
+            f1y = Rk[1, 0] * ld1[0] + Rk[1, 1] * ld1[1] + Rk[1, 2] * ld1[2]
+            f1z = Rk[2, 0] * ld1[0] + Rk[2, 1] * ld1[1] + Rk[2, 2] * ld1[2]
+            hh = h * h
+            px += h * vx + hh * (0.5 * gx + (f0x / 3.0 + f1x / 6.0) * inv_m)
+            py += h * vy + hh * (0.5 * gy + (f0y / 3.0 + f1y / 6.0) * inv_m)
+            pz += h * vz + hh * (0.5 * gz + (f0z / 3.0 + f1z / 6.0) * inv_m)
+            vx += h * (gx + 0.5 * (f0x + f1x) * inv_m)
+            vy += h * (gy + 0.5 * (f0y + f1y) * inv_m)
+            vz += h * (gz + 0.5 * (f0z + f1z) * inv_m)
+            f0x, f0y, f0z = f1x, f1y, f1z
+            for m in range(6):
+                ld[m] = ld1[m]
+            # Euler angles, unwrapped along the samples (as the attitude kernel)
+            r_x, r_y = Rk[2, 2], Rk[2, 1]
+            y_x, y_y = Rk[0, 0], Rk[1, 0]
+            p_x, p_y = math.sqrt(y_x * y_x + y_y * y_y), -Rk[2, 0]
+            if i == 0:
+                e0 = math.atan2(r_y, r_x)
+                e1 = math.atan2(p_y, p_x)
+                e2 = math.atan2(y_y, y_x)
+            else:
+                e0 += _turn_angle(r_x, r_y, pr_x, pr_y)
+                e1 += _turn_angle(p_x, p_y, pp_x, pp_y)
+                e2 += _turn_angle(y_x, y_y, py_x, py_y)
+            pr_x, pr_y, pp_x, pp_y, py_x, py_y = r_x, r_y, p_x, p_y, y_x, y_y
+            s[0] += e0
+            s[1] += e1
+            s[2] += e2
+            for m in range(3):
+                s[3 + m] += wk[m]
+                s[6 + m] += ld[3 + m]
+                s[9 + m] += ld[m]
+            s[12] += px
+            s[13] += py
+            s[14] += pz
+            s[15] += vx
+            s[16] += vy
+            s[17] += vz
+            if record:
+                for a in range(3):
+                    tau_out[k, i, a] = ld[3 + a]
+                    F_out[k, i, a] = ld[a]
+                    W_out[k, i, a] = wk[a]
+                    for b in range(3):
+                        R_out[k, i, a, b] = Rk[a, b]
+                P_out[k, i, 0], P_out[k, i, 1], P_out[k, i, 2] = px, py, pz
+                V_out[k, i, 0], V_out[k, i, 1], V_out[k, i, 2] = vx, vy, vz
+        reorthonormalise(Rk, Rtmp)
+        for i in range(3):
+            W[k, i] = wk[i]
+            for j in range(3):
+                R[k, i, j] = Rk[i, j]
+        Pos[k, 0], Pos[k, 1], Pos[k, 2] = px, py, pz
+        Vel[k, 0], Vel[k, 1], Vel[k, 2] = vx, vy, vz
+        for wing in range(2):
+            for m in range(4):
+                X[k, wing, m] = xs[wing, m]
+        inv = 1.0 / n
+        for m in range(N_MEANS):
+            means[k, m] = s[m] * inv
+        for m in range(3):
+            means[k, m] = _wrap_pi(means[k, m])
+
+
+
+flush_stale_kernel_cache([flight_kernel], (Path(__file__), *KERNEL_SOURCES),
+                         stamp_name='flight.kernel_sources.sha256')
