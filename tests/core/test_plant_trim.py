@@ -71,3 +71,24 @@ def test_hover_orbit_has_zero_mean_rate_and_repeats() -> None:
         drift = rest.step_wingbeat(KinematicCommand())
     # From rest at the boundary the mean rate is the whole offset, and nothing damps it.
     np.testing.assert_allclose(drift.mean_omega_rad_s[1], -offset[1], rtol=1e-3)
+
+
+def test_free_flight_hover_trim_is_rederived_and_holds() -> None:
+    """The shipped 6-DOF hover command is what trim_hover finds now, and at it the mean lift
+    equals the weight and the mean torques vanish (to far below the pitch authority)."""
+    from mfi_sim.params import FlightParams
+    from mfi_sim.trim import hover_loads, load_hover_trim, trim_hover
+
+    config = PlantConfig(flight=FlightParams(dof='6dof'))
+    shipped = load_hover_trim()
+    cmd, figures = trim_hover(config)
+    assert cmd.frequency_hz == pytest.approx(shipped.frequency_hz, rel=1e-9)
+    assert cmd.alpha_l == pytest.approx(shipped.alpha_l, abs=1e-9)
+    assert shipped.gamma == 0.0 and shipped.alpha_l == shipped.alpha_r
+    F, T = hover_loads(config, shipped)
+    weight = config.body.mass_kg * config.flight.gravity_m_s2
+    assert F[2] == pytest.approx(weight, rel=1e-9)
+    authority = abs(figures['pitch_torque_per_alpha_Nm'])
+    np.testing.assert_allclose(T, 0.0, atol=1e-7 * authority)
+    # Lift grows with frequency (Fig. 6), and the hover lies inside the thorax-feasible band.
+    assert figures['lift_per_hz_N'] > 0.0 and 110.0 < shipped.frequency_hz < 150.0

@@ -13,6 +13,13 @@ hinge position), so two wingbeat-mean evaluations give the exact trim.
 
     python -m mfi_sim.trim            # report
     python -m mfi_sim.trim --write    # regenerate data/body_trim.json
+    python -m mfi_sim.trim --write-hover   # regenerate data/hover_trim.json (6-DOF hover)
+
+Free-flight hover (6-DOF, ``flight.dof = '6dof'``): the command (frequency, gamma, alpha_l,
+alpha_r) at which the wingbeat-mean lift equals the weight and the mean torques vanish
+(:func:`trim_hover`, stored in data/hover_trim.json, read by :func:`load_hover_trim`). The body
+trim above stays as found at 150 Hz (the attitude mode's numbers do not move); the pitch torque
+left at the lower hover frequency is trimmed by the command's alphas.
 """
 
 from __future__ import annotations
@@ -26,7 +33,10 @@ import numpy as np
 
 from mfi_common.command import KinematicCommand
 
-from .params import BODY_TRIM_FILE, BodyParams, PlantConfig
+from .params import BODY_TRIM_FILE, BodyParams, FlightParams, PlantConfig
+
+#: Free-flight hover command, written by ``python -m mfi_sim.trim --write``.
+HOVER_TRIM_FILE = BODY_TRIM_FILE.with_name('hover_trim.json')
 
 #: Wingbeats flown from the steady thorax state before the mean torque is read: the thorax
 #: settles to 5% in 1.4 wingbeats from rest (docs/plant.md), and from 'steady' it starts on orbit.
@@ -66,7 +76,8 @@ def trim_hinge_x(config: PlantConfig | None = None) -> float:
 RATE_OFFSET_ITERATIONS = 3
 
 
-def hover_rate_offset(config: PlantConfig | None = None) -> np.ndarray:
+def hover_rate_offset(config: PlantConfig | None = None,
+                      cmd: KinematicCommand | None = None) -> np.ndarray:
     """Body rate [rad/s] at the start of a wingbeat, on the hover orbit, for zero mean rate.
 
     With the wings flapping (thorax on its orbit), the periodic flapping torque swings the body
@@ -78,7 +89,7 @@ def hover_rate_offset(config: PlantConfig | None = None) -> np.ndarray:
     from .plant import Plant
 
     config = config or PlantConfig()
-    cmd = KinematicCommand(frequency_hz=config.kinematics.nominal_frequency_hz)
+    cmd = cmd or KinematicCommand(frequency_hz=config.kinematics.nominal_frequency_hz)
     offset = np.zeros(3)
     for _ in range(RATE_OFFSET_ITERATIONS):
         plant = Plant(config)
@@ -88,9 +99,74 @@ def hover_rate_offset(config: PlantConfig | None = None) -> np.ndarray:
     return offset
 
 
+#: Wingbeats the thorax settles on a new frequency's orbit before a hover evaluation.
+HOVER_SETTLE_WINGBEATS = 4
+#: Newton iterations of the hover trim (two unknowns, nearly linear: converges in 3-4).
+HOVER_NEWTON_ITERATIONS = 6
+#: Finite-difference probes of the hover trim's Jacobian: frequency [Hz], alpha [-].
+HOVER_PROBE_HZ, HOVER_PROBE_ALPHA = 0.5, 0.02
+#: Frequency the trim starts from [Hz]: the physics notes' lift map puts hover near 124 Hz.
+HOVER_START_HZ = 124.0
+
+
+def hover_loads(config: PlantConfig, cmd: KinematicCommand) -> tuple[np.ndarray, np.ndarray]:
+    """Wingbeat-mean force [N] and torque [N m] (body frame) of ``cmd`` in hover: 6-DOF plant,
+    thorax settled on the command's orbit, body level and at rest on the mean (the start rate
+    of :func:`hover_rate_offset`, zero velocity) at the start of the measured wingbeat."""
+    from .plant import Plant
+
+    config = replace(config, flight=replace(config.flight, dof='6dof'))
+    offset = hover_rate_offset(config, cmd)
+    plant = Plant(config)
+    plant.reset(thorax='steady')
+    for _ in range(HOVER_SETTLE_WINGBEATS):
+        plant.reset(omega0_rad_s=offset, thorax='keep')
+        wb = plant.step_wingbeat(cmd, record=False)
+    return np.asarray(wb.mean_force_body_N), np.asarray(wb.mean_torque_body_Nm)
+
+
+def trim_hover(config: PlantConfig | None = None) -> tuple[KinematicCommand, dict]:
+    """The free-flight hover command and its residuals.
+
+    Unknowns: the frequency f (mean lift = weight, lift linear in f: Fig. 6) and a symmetric
+    alpha_l = alpha_r = a (mean pitch torque zero); gamma = 0 and the symmetric command make
+    roll and yaw torques vanish by the left-right symmetry. Newton on (f, a) with
+    finite-difference Jacobians. Returns the command and a dict of the figures (mean force and
+    torque at the trim, the pitch torque at the trim frequency with a = 0).
+    """
+    config = config or PlantConfig()
+    weight = config.body.mass_kg * config.flight.gravity_m_s2
+
+    def residual(f: float, a: float) -> np.ndarray:
+        F, T = hover_loads(config, KinematicCommand(alpha_l=a, alpha_r=a, frequency_hz=f))
+        return np.array([F[2] - weight, T[1]])
+
+    f, a = HOVER_START_HZ, 0.0
+    for _ in range(HOVER_NEWTON_ITERATIONS):
+        r = residual(f, a)
+        jac = np.column_stack([(residual(f + HOVER_PROBE_HZ, a) - r) / HOVER_PROBE_HZ,
+                               (residual(f, a + HOVER_PROBE_ALPHA) - r) / HOVER_PROBE_ALPHA])
+        df, da = np.linalg.solve(jac, -r)
+        f, a = f + df, a + da
+    cmd = KinematicCommand(alpha_l=a, alpha_r=a, frequency_hz=f)
+    F, T = hover_loads(config, cmd)
+    _, T0 = hover_loads(config, KinematicCommand(frequency_hz=f))
+    return cmd, {'mean_force_body_N': F.tolist(), 'mean_torque_body_Nm': T.tolist(),
+                 'weight_N': weight, 'pitch_torque_untrimmed_Nm': float(T0[1]),
+                 'lift_per_hz_N': float(jac[0, 0]), 'pitch_torque_per_alpha_Nm': float(jac[1, 1])}
+
+
+def load_hover_trim(path: Path = HOVER_TRIM_FILE) -> KinematicCommand:
+    """The shipped free-flight hover command (gamma, alpha_l, alpha_r, frequency_hz) of the
+    default plant in 6-DOF (data/hover_trim.json)."""
+    d = json.loads(Path(path).read_text())['command']
+    return KinematicCommand(d['gamma'], d['alpha_l'], d['alpha_r'], d['frequency_hz'])
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description='Hover trim of the hinge position.')
     ap.add_argument('--write', action='store_true', help=f'write {BODY_TRIM_FILE}')
+    ap.add_argument('--write-hover', action='store_true', help='write data/hover_trim.json')
     args = ap.parse_args(argv)
     untrimmed = BodyParams(hinge_left_m=(-0.66e-3, 1.58e-3, 2.64e-3))
     base = replace(PlantConfig(), body=untrimmed)
@@ -114,6 +190,21 @@ def main(argv: list[str] | None = None) -> int:
                            'hover_torque_after_uNm': (after * 1e6).tolist()},
         }, indent=2) + '\n')
         print(f'wrote {BODY_TRIM_FILE}')
+    cmd, figures = trim_hover(PlantConfig(flight=FlightParams(dof='6dof')))
+    print(f'free-flight hover (6dof): f = {cmd.frequency_hz:.4f} Hz, alpha_l = alpha_r = '
+          f'{cmd.alpha_l:.5f}; pitch torque before the alpha trim '
+          f'{figures["pitch_torque_untrimmed_Nm"] * 1e6:.4f} uNm; mean force [uN] '
+          f'{np.round(np.array(figures["mean_force_body_N"]) * 1e6, 4).tolist()}, torque [uNm] '
+          f'{np.round(np.array(figures["mean_torque_body_Nm"]) * 1e6, 6).tolist()}')
+    if args.write_hover:
+        Path(HOVER_TRIM_FILE).write_text(json.dumps({
+            'description': 'Free-flight hover command of the default plant in 6-DOF: mean lift '
+                           '= weight, mean torques zero (mfi_sim.trim.trim_hover).',
+            'command': {'gamma': cmd.gamma, 'alpha_l': cmd.alpha_l, 'alpha_r': cmd.alpha_r,
+                        'frequency_hz': cmd.frequency_hz},
+            'provenance': {'command': 'python -m mfi_sim.trim --write-hover', **figures},
+        }, indent=2) + '\n')
+        print(f'wrote {HOVER_TRIM_FILE}')
     return 0
 
 
