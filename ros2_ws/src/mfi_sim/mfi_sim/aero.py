@@ -268,14 +268,117 @@ def strip_quadrature(aero: AeroParams, k: int) -> tuple[NDArray[np.float64], NDA
     W = np.empty((3, k))
     W[0] = scale * R * w1
     for m in (2, 3):
-        y, wy = _gauss_jacobi_unit(k + 1, m * (p - 1.0), m * (q - 1.0))
-        lag = np.ones((k, y.size))  # Lagrange basis of the nodes x at the points y
-        for j in range(k):
-            for i in range(k):
-                if i != j:
-                    lag[j] *= (y - x[i]) / (x[j] - x[i])
-        W[m - 1] = scale**m * R * (lag @ wy)
+        # Exact for the powers x^j, j in `powers` (k of them): interpolatory (0..k-1), except
+        # that two strips take the powers the loads at rest need (c^2: x, x^2; c^3: x, 1).
+        y, wy = _gauss_jacobi_unit(k + 2, m * (p - 1.0), m * (q - 1.0))
+        if k >= 3:  # Lagrange basis of the nodes at the points y (stable for many nodes)
+            lag = np.ones((k, y.size))
+            for j in range(k):
+                for i in range(k):
+                    if i != j:
+                        lag[j] *= (y - x[i]) / (x[j] - x[i])
+            W[m - 1] = scale**m * R * (lag @ wy)
+        else:
+            powers = (1, 2) if m == 2 else (0, 1)
+            moments = np.array([wy @ y**j for j in powers])
+            W[m - 1] = scale**m * R * np.linalg.solve(np.array([x**j for j in powers]), moments)
     return R * x, W
+
+
+# The 6-DOF element's sines and cosines as polynomials (Chebyshev interpolants in the power
+# basis, built here at import from the one definition of each function): libm's sin costs about
+# 25 ns on this machine, and the element needs C_L and C_D per strip. Each fit is checked on a
+# dense grid to a few units of rounding (POLY_TOL) relative to its scale; they are evaluated in
+# four interleaved Horner chains (in u^4), so the latency is a quarter of one chain's. The
+# angle of attack likewise (libm's atan2: 35 ns): see :func:`angle_of_attack`.
+#: Largest relative error of the polynomial fits [-] (a few ulps).
+POLY_TOL = 1e-14
+#: |x| up to which _sincos uses its polynomials [rad] (wing angles; larger ones take libm).
+SINCOS_RANGE_RAD = 2.0
+
+
+def _power_fit(f, lo: float, hi: float, deg: int) -> NDArray[np.float64]:
+    """Coefficients (4, m) of the degree-`deg` Chebyshev interpolant of f on [lo, hi] in the
+    variable u = (x - mid) / half, checked against f to POLY_TOL: row i holds the coefficients
+    of u^i, u^(i + 4), ... (highest first) for :func:`_horner`."""
+    from numpy.polynomial import chebyshev
+
+    def g(u):
+        return f(0.5 * (hi + lo) + 0.5 * (hi - lo) * u)
+
+    c = chebyshev.cheb2poly(chebyshev.chebinterpolate(g, deg))
+    u = np.linspace(-1.0, 1.0, 20001)
+    ref = g(u)
+    err = np.max(np.abs(np.polyval(c[::-1], u) - ref)) / np.max(np.abs(ref))
+    if not err < POLY_TOL:
+        raise RuntimeError(f'polynomial fit error {err:.3g} above {POLY_TOL}')
+    m = (c.size + 3) // 4  # chain i holds the powers i, i + 4, ... (highest first)
+    four = np.zeros(4 * m)
+    four[:c.size] = c
+    return np.ascontiguousarray(four.reshape(m, 4).T[:, ::-1])
+
+
+def _sinc_sqrt(w):
+    r = np.sqrt(w)
+    return np.where(w > 0.0, np.sin(r) / np.where(r > 0.0, r, 1.0), 1.0)
+
+
+#: alpha in [0, pi/2] -> u = (alpha - pi/4) / (pi/4) for the C_L and C_D polynomials.
+_ALPHA_MID = 0.25 * math.pi
+_ALPHA_INV_HALF = 4.0 / math.pi
+#: Degree of the C_L and C_D polynomials (16 misses POLY_TOL for C_D).
+COEFFICIENT_DEGREE = 18
+_CL_POLY = _power_fit(lambda a: CL0 + CL1 * np.sin(CL_K * a - CL_PHASE_RAD), 0.0, math.pi / 2,
+                      COEFFICIENT_DEGREE)
+_CD_POLY = _power_fit(lambda a: CD0 - CD1 * np.cos(CD_K * a - CD_PHASE_RAD), 0.0, math.pi / 2,
+                      COEFFICIENT_DEGREE)
+#: sin x = x S(x^2), cos x = C(x^2) for |x| <= SINCOS_RANGE_RAD; in u of w = x^2.
+_SC_W_HALF = 0.5 * SINCOS_RANGE_RAD**2
+_SIN_POLY = _power_fit(_sinc_sqrt, 0.0, SINCOS_RANGE_RAD**2, 12)
+_COS_POLY = _power_fit(lambda w: np.cos(np.sqrt(w)), 0.0, SINCOS_RANGE_RAD**2, 12)
+
+
+def _atanc_sqrt(w):
+    r = np.sqrt(w)
+    return np.where(w > 0.0, np.arctan(r) / np.where(r > 0.0, r, 1.0), 1.0)
+
+
+#: atan t = t P(t^2) for |t| <= 1; P in u = 2 t^2 - 1 (its singularity at t^2 = -1 allows
+#: degree 18 for rounding accuracy).
+_ATAN_POLY = _power_fit(_atanc_sqrt, 0.0, 1.0, 18)
+
+
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def _horner(c, u):
+    """The polynomial of :func:`_power_fit`'s coefficients c (4, m) at u."""
+    u2 = u * u
+    u4 = u2 * u2
+    p0, p1, p2, p3 = c[0, 0], c[1, 0], c[2, 0], c[3, 0]
+    for i in range(1, c.shape[1]):
+        p0 = p0 * u4 + c[0, i]
+        p1 = p1 * u4 + c[1, i]
+        p2 = p2 * u4 + c[2, i]
+        p3 = p3 * u4 + c[3, i]
+    return (p0 + u * p1) + u2 * (p2 + u * p3)
+
+
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def _sincos(x):
+    """(sin x, cos x), by polynomials for |x| <= SINCOS_RANGE_RAD."""
+    if abs(x) > SINCOS_RANGE_RAD:
+        return math.sin(x), math.cos(x)
+    u = (x * x - _SC_W_HALF) / _SC_W_HALF
+    return x * _horner(_SIN_POLY, u), _horner(_COS_POLY, u)
+
+
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def angle_of_attack(y, x):
+    """atan2(y, x) in [0, pi/2] for y, x >= 0 (0 at 0, 0): pi/4 + atan((y - x) / (y + x)), one
+    division, one polynomial, no branch."""
+    d = y + x
+    t = (y - x) / (d if d > 0.0 else 1.0)
+    a = 0.25 * math.pi + t * _horner(_ATAN_POLY, 2.0 * t * t - 1.0)
+    return a if d > 0.0 else 0.0
 
 
 @nb.njit(cache=True, fastmath=FASTMATH)
@@ -287,9 +390,11 @@ def wing_load_6dof(
     As :func:`wing_load`, plus (vx, vy, vz) the CoM's velocity relative to the air [m/s] and
     (wx, wy, wz) the body rate [rad/s], both body frame; SR (K,) strip spans [m] and SW (3, K)
     weights from :func:`strip_quadrature`. Returns (Fx, Fy, Fz, Tx, Ty, Tz) [N, N m].
+    The sines, cosines and force coefficients are the polynomials above (equal to libm's and
+    the Dickinson fits to a few ulps).
     """
-    sp, cp = math.sin(phi), math.cos(phi)
-    sv, cv = math.sin(vphi), math.cos(vphi)
+    sp, cp = _sincos(phi)
+    sv, cv = _sincos(vphi)
     rho = C[I_RHO]
     x0 = C[I_X0]
     # U(r) in the section plane, linear in r: (a_t + r b_t, a_z + r b_z), using
@@ -312,11 +417,13 @@ def wing_load_6dof(
         us = math.sqrt(ut * ut + uz * uz)
         dot = sv * ut - cv * uz
         crs = sv * uz + cv * ut
-        alpha = math.atan2(abs(crs), abs(dot))
+        alpha = angle_of_attack(abs(crs), abs(dot))
         dcp = CP_SLOPE * alpha / math.pi + CP_OFFSET - x0  # centre of pressure from the axis
-        cl = CL0 + CL1 * math.sin(CL_K * alpha - CL_PHASE_RAD)
-        cd = CD0 - CD1 * math.cos(CD_K * alpha - CD_PHASE_RAD)
-        sl = -cl * _sign(dot * crs)
+        ua = (alpha - _ALPHA_MID) * _ALPHA_INV_HALF
+        cl = _horner(_CL_POLY, ua)
+        cd = _horner(_CD_POLY, ua)
+        pr = dot * crs
+        sl = cl * ((1.0 if pr < 0.0 else 0.0) - (1.0 if pr > 0.0 else 0.0))  # -cl sign(pr)
         e_t = k_tr * us * (-cd * ut - sl * uz)
         e_z = k_tr * us * (-cd * uz + sl * ut)
         w1 = SW[0, j]

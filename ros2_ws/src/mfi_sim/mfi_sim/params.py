@@ -233,10 +233,11 @@ class NumericsParams:
 STANDARD_GRAVITY_M_S2 = 9.80665
 #: The plant's degrees of freedom: the paper's attitude-only plant, or free flight.
 DOF_MODES = ('attitude', '6dof')
-#: Blade strips per wing in 6-DOF: 3 is the fewest that reproduce the planform moments exactly
-#: at zero body velocity (Gauss-Jacobi on c(r), exact to degree 5; the c^2 and c^3 moments by
-#: interpolatory weights on the same nodes, exact to degree 2); accuracy in docs/plant.md.
+#: Blade strips per wing in 6-DOF (accuracy against a fine reference in docs/plant.md). Two
+#: already reproduce the planform moments exactly at zero body velocity (aero.strip_quadrature).
 DEFAULT_BLADE_STRIPS = 3
+#: Fewest blade strips allowed.
+MIN_BLADE_STRIPS = 2
 #: Most blade strips allowed (the interpolatory weights stay well conditioned up to here).
 MAX_BLADE_STRIPS = 32
 
@@ -265,7 +266,7 @@ class FlightParams:
         The wind is evaluated once per wingbeat, at its start time, and held for the wingbeat
         (the plant steps wingbeat by wingbeat; a gust shorter than a few wingbeats is not
         resolved).
-    blade_strips : strips per wing of the 6-DOF blade-element quadrature (3..32).
+    blade_strips : strips per wing of the 6-DOF blade-element quadrature (2..32).
     """
 
     dof: str = 'attitude'
@@ -293,9 +294,9 @@ class FlightParams:
         _positive('flight.gust_duration_s', self.gust_duration_s)
         n = self.blade_strips
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or not (
-                DEFAULT_BLADE_STRIPS <= n <= MAX_BLADE_STRIPS):
+                MIN_BLADE_STRIPS <= n <= MAX_BLADE_STRIPS):
             raise PlantConfigError(
-                f'flight.blade_strips must be an integer in [{DEFAULT_BLADE_STRIPS}, '
+                f'flight.blade_strips must be an integer in [{MIN_BLADE_STRIPS}, '
                 f'{MAX_BLADE_STRIPS}], got {n!r}')
 
     def wind_table(self) -> np.ndarray:
