@@ -29,7 +29,7 @@ def flight(**kw) -> PlantConfig:
     return PlantConfig(flight=FlightParams(dof='6dof', **kw), **parts)
 
 
-@pytest.mark.parametrize('strips', [3, 5, 12])
+@pytest.mark.parametrize('strips', [2, 3, 5, 12])
 def test_strip_loads_at_zero_body_velocity_equal_the_planform_loads(strips):
     """At rest (no body velocity, rate or wind) the strip quadrature reproduces aero.wing_load
     (the planform moments) to rounding, for random wing states, both sides, any hinge."""
@@ -44,6 +44,21 @@ def test_strip_loads_at_zero_body_velocity_equal_the_planform_loads(strips):
         ref = np.array(aero.wing_load(*args, C))
         got = np.array(aero.wing_load_6dof(*args, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, C, SR, SW))
         assert np.max(np.abs(got - ref)) <= 1e-12 * np.max(np.abs(ref))
+
+
+def test_element_polynomials_equal_libm():
+    """The 6-DOF element's polynomial sin/cos and angle of attack equal libm's to a few ulps
+    over random arguments (both inside and beyond the polynomial range)."""
+    import math
+
+    rng = np.random.default_rng(4)
+    for x in rng.uniform(-3.0, 3.0, 2000):
+        s, c = aero._sincos(x)
+        assert abs(s - math.sin(x)) < 4e-15 and abs(c - math.cos(x)) < 4e-15
+    ys = rng.uniform(0, 1, 2000) * rng.choice([1e-9, 1e-3, 1.0, 1e3], 2000)
+    for y, x in zip(ys, rng.uniform(0, 1, 2000), strict=True):
+        assert abs(aero.angle_of_attack(y, x) - math.atan2(y, x)) < 4e-15
+    assert aero.angle_of_attack(0.0, 0.0) == 0.0
 
 
 def test_strip_weights_integrate_the_chord_powers():

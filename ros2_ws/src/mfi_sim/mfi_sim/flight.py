@@ -273,3 +273,53 @@ def flight_kernel(
 
 flush_stale_kernel_cache([flight_kernel], (Path(__file__), *KERNEL_SOURCES),
                          stamp_name='flight.kernel_sources.sha256')
+
+
+#: Fine reference of :func:`strip_accuracy` (strips per wing).
+REFERENCE_STRIPS = 32
+#: Body speeds [m/s] and the largest body rate [rad/s] of :func:`strip_accuracy`'s states:
+#: hover drift, a brisk manoeuvre and the issue's gust; rates of a fast turn.
+ACCURACY_SPEEDS_M_S = (0.1, 0.3, 1.0)
+ACCURACY_MAX_RATE_RAD_S = 20.0
+
+
+def strip_accuracy(strips: int, n_states: int = 60, seed: int = 3) -> dict[str, float]:
+    """Error of the ``strips``-strip loads against :data:`REFERENCE_STRIPS` strips.
+
+    ``n_states`` random body states (speeds of ACCURACY_SPEEDS_M_S in random directions, rates
+    up to ACCURACY_MAX_RATE_RAD_S) fly one wingbeat of the hover command (gravity off, so the
+    states stay comparable). Returns the largest and median error of the wingbeat-mean force
+    and torque relative to the part the body motion adds (reference loads minus those at rest),
+    and the largest per-sample RMS error relative to the RMS load.
+    """
+    from .params import FlightParams, PlantConfig
+    from .plant import BatchPlant
+    from .trim import load_hover_trim
+
+    rng = np.random.default_rng(seed)
+    speeds = np.resize(np.repeat(ACCURACY_SPEEDS_M_S, -(-n_states // 3)), n_states)
+    v = rng.normal(size=(n_states, 3))
+    v *= (speeds / np.linalg.norm(v, axis=1))[:, None]
+    w = rng.normal(size=(n_states, 3))
+    w *= (rng.uniform(0.0, ACCURACY_MAX_RATE_RAD_S, n_states) / np.linalg.norm(w, axis=1))[:, None]
+    cmd = load_hover_trim()
+
+    def fly(k: int, vel: np.ndarray, rate: np.ndarray):
+        b = BatchPlant(PlantConfig(flight=FlightParams(dof='6dof', blade_strips=k,
+                                                       gravity_m_s2=0.0)), n_states)
+        b.reset(None, rate, 'steady', None, vel)
+        return b.step_wingbeat([cmd.gamma, cmd.alpha_l, cmd.alpha_r], cmd.frequency_hz)
+
+    ref, rest, got = fly(REFERENCE_STRIPS, v, w), fly(REFERENCE_STRIPS, 0 * v, 0 * w), fly(
+        strips, v, w)
+    out = {}
+    for name, key in (('force', 'force_body_N'), ('torque', 'torque_body_Nm')):
+        a, r, z = getattr(got, key), getattr(ref, key), getattr(rest, key)
+        rel = (np.linalg.norm(a.mean(1) - r.mean(1), axis=1)
+               / np.linalg.norm(r.mean(1) - z.mean(1), axis=1))
+        rms = np.sqrt(np.mean(np.sum((a - r) ** 2, axis=2), axis=1) / np.mean(
+            np.sum(r**2, axis=2), axis=1))
+        out[f'{name}_mean_max'] = float(rel.max())
+        out[f'{name}_mean_median'] = float(np.median(rel))
+        out[f'{name}_sample_rms_max'] = float(rms.max())
+    return out
