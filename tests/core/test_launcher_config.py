@@ -55,3 +55,32 @@ def test_run_settings_reach_the_nodes() -> None:
 def test_bad_override_is_named() -> None:
     with pytest.raises(LaunchError, match='KEY=VALUE'):
         apply_overrides({}, ['run.num_wingbeats'])
+
+
+def test_plant_section_and_initial_position_reach_the_plant() -> None:
+    """plant.dof / wind and initial.position / velocity become the plant's parameters; every
+    scenario shipped flies the attitude plant (none sets plant.dof)."""
+    config = apply_overrides(load_config(ROOT / 'scenarios' / 'yaw_90.yaml'), [
+        'plant.dof=6dof', 'plant.wind=[0.5, 0.0, 0.0]', 'plant.gust_duration_s=0.2',
+        'initial.position=[0.0, 0.0, 1.0]', 'initial.velocity=[0.1, 0.0, 0.0]'])
+    plant = node_parameters(config, bag=None)['plant']
+    assert plant['dof'] == '6dof' and plant['wind.velocity'] == [0.5, 0.0, 0.0]
+    assert plant['wind.gust_duration_s'] == 0.2
+    assert plant['initial.position'] == [0.0, 0.0, 1.0]
+    assert plant['initial.velocity'] == [0.1, 0.0, 0.0]
+    for path in sorted((ROOT / 'scenarios').glob('*.yaml')):
+        assert 'dof' not in node_parameters(load_config(path), bag=None)['plant'], path.name
+
+
+@pytest.mark.parametrize('override,words', [
+    ('plant.wnd=[0.5, 0, 0]', ['plant.wnd', 'wind']),
+    ('plant.dof=3dof', ['plant.dof', '6dof']),
+    ('plant.wind=[0.5, 0, 0]', ['plant.wind', 'plant.dof: 6dof']),
+    ('initial.positon=[0, 0, 1]', ['initial.positon', 'position']),
+])
+def test_bad_plant_keys_are_named(override, words) -> None:
+    config = apply_overrides(load_config(ROOT / 'scenarios' / 'yaw_90.yaml'), [override])
+    with pytest.raises(LaunchError) as err:
+        node_parameters(config, bag=None)
+    for word in words:
+        assert word in str(err.value)

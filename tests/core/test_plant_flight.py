@@ -194,7 +194,7 @@ def test_6dof_state_copy_restore_replays_exactly():
 
 
 def test_wind_profile_and_flight_validation():
-    f = FlightParams(wind_m_s=(1.0, 0.0, 0.0), wind_step_m_s=(0.0, 2.0, 0.0),
+    f = FlightParams(dof='6dof', wind_m_s=(1.0, 0.0, 0.0), wind_step_m_s=(0.0, 2.0, 0.0),
                      wind_step_time_s=1.0, gust_m_s=(0.0, 0.0, 4.0), gust_start_s=2.0,
                      gust_duration_s=2.0)
     np.testing.assert_allclose(f.wind_at(0.5), [1.0, 0.0, 0.0])
@@ -204,7 +204,9 @@ def test_wind_profile_and_flight_validation():
     with pytest.raises(PlantConfigError, match=r"flight\.dof must be one of \['attitude'"):
         FlightParams(dof='3dof')
     with pytest.raises(PlantConfigError, match=r'flight\.wind_m_s must have 3 entries'):
-        FlightParams(wind_m_s=(1.0, 2.0))
+        FlightParams(dof='6dof', wind_m_s=(1.0, 2.0))
+    with pytest.raises(PlantConfigError, match=r"wind acts only with flight\.dof '6dof'"):
+        FlightParams(gust_m_s=(0.0, 0.5, 0.0))  # attitude mode: the wind would do nothing
     with pytest.raises(PlantConfigError, match=r"flight: unknown field\(s\) \['wnd'\]"):
         plant_config_from_mapping({'flight': {'wnd': [0, 0, 0]}})
     cfg = plant_config_from_mapping({'flight': {'dof': '6dof', 'wind_m_s': [0.5, 0, 0]}})

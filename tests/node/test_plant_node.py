@@ -140,3 +140,72 @@ def test_invalid_parameter_names_itself_and_range(name, value, words) -> None:
             PlantNode(context=ctx, parameter_overrides=[Parameter(name, value=value)])
         for word in words:
             assert word in str(err.value)
+
+
+def test_6dof_node_publishes_the_core_translation() -> None:
+    """dof 6dof with wind and an initial position: PlantWingbeat position/velocity (3 n each),
+    TruthState's position fields and the truth pose equal the core's 6-DOF plant."""
+    from geometry_msgs.msg import PoseStamped
+
+    from mfi_sim.params import FlightParams, PlantConfig
+
+    x0, v0, wind = [0.1, -0.2, 0.5], [0.05, 0.0, 0.02], [0.3, 0.1, 0.0]
+    with private_graph() as (ctx, executor):
+        plant = PlantNode(context=ctx, parameter_overrides=[
+            Parameter('dof', value='6dof'), Parameter('wind.velocity', value=wind),
+            Parameter('initial.position', value=x0), Parameter('initial.velocity', value=v0),
+            Parameter('liveness_timeout_s', value=60.0)])
+        test = rclpy.create_node('plant_test', context=ctx)
+        out = {'wingbeat': [], 'truth': [], 'pose': []}
+        subs = [test.create_subscription(PlantWingbeat, topics.PLANT_WINGBEAT,
+                                         out['wingbeat'].append, qos.WINGBEAT_QOS),
+                test.create_subscription(TruthState, topics.TRUTH, out['truth'].append,
+                                         qos.WINGBEAT_QOS),
+                test.create_subscription(PoseStamped, topics.TRUTH_POSE, out['pose'].append,
+                                         qos.VIEW_QOS)]
+        pub = test.create_publisher(KinematicCommand, topics.COMMAND, qos.WINGBEAT_QOS)
+        executor.add_node(plant)
+        executor.add_node(test)
+        try:
+            spin_until(executor, matched(pub, *subs), 'endpoints')
+            spin_until(executor, lambda: out['wingbeat'], 'the pre-flight hold')
+            hold = conv.samples_from_msg(out['wingbeat'][0])
+            np.testing.assert_array_equal(hold.position_m, np.broadcast_to(x0, (hold.t_s.size, 3)))
+            cfg = PlantConfig(flight=FlightParams(dof='6dof', wind_m_s=tuple(wind),
+                                                  wind_step_time_s=0.0))
+            core = Plant(cfg)
+            core.reset(omega0_rad_s=hover_rate_offset(cfg), thorax='steady', position_m=x0,
+                       velocity_m_s=v0)
+            for k in range(3):
+                before = len(out['truth'])
+                pub.publish(conv.command_msg(k, (0.0, 0.2, 0.2), 124.0, 0))
+                spin_until(executor, lambda b=before: len(out['truth']) > b
+                           and len(out['pose']) > b, f'wingbeat {k}')
+                expected = core.step_wingbeat(CoreCommand(0.0, 0.2, 0.2, frequency_hz=124.0))
+                got = conv.samples_from_msg(out['wingbeat'][-1])
+                np.testing.assert_array_equal(got.position_m, expected.position_m)
+                np.testing.assert_array_equal(got.velocity_m_s, expected.velocity_m_s)
+                truth = out['truth'][-1]
+                np.testing.assert_array_equal(truth.position_end, expected.position_m[-1])
+                np.testing.assert_array_equal(truth.velocity_end, expected.velocity_m_s[-1])
+                np.testing.assert_array_equal(truth.mean_position, expected.mean_position_m)
+                np.testing.assert_array_equal(truth.mean_velocity, expected.mean_velocity_m_s)
+                p = out['pose'][-1].pose.position
+                assert (p.x, p.y, p.z) == tuple(expected.position_m[-1])
+            assert np.linalg.norm(expected.velocity_m_s[-1] - v0) > 0.0  # it did move
+        finally:
+            plant.destroy_node()
+            test.destroy_node()
+
+
+@pytest.mark.parametrize('params,words', [
+    ([('initial.velocity', [0.1, 0.0, 0.0])], ['initial.velocity', "dof 'attitude'"]),
+    ([('wind.velocity', [0.5, 0.0, 0.0])], ['wind_m_s', "'6dof'"]),
+    ([('dof', '3dof')], ['dof', '6dof']),
+])
+def test_invalid_flight_parameters_stop_the_node(params, words) -> None:
+    with private_graph() as (ctx, _):
+        with pytest.raises(ParameterError) as err:
+            PlantNode(context=ctx, parameter_overrides=[Parameter(n, value=v) for n, v in params])
+        for word in words:
+            assert word in str(err.value)

@@ -47,6 +47,7 @@ from . import fastdds_shm
 from .errors import LaunchError, MfiBringupError
 from .scenario import (
     DEFAULT_WINGBEATS,
+    PLANT_KEYS,
     RECORDER_NODE,
     apply_overrides,
     check_config,
@@ -144,6 +145,8 @@ def node_parameters(config: dict[str, Any], bag: Path | None) -> dict[str, dict[
             p.setdefault('liveness_timeout_s', run['liveness_timeout_s'])
         for key, value in (config.get('initial') or {}).items():
             p.setdefault(f'initial.{key}', value)
+        for key, value in (config.get('plant') or {}).items():
+            p.setdefault(PLANT_KEYS[key], value)
     sp = config.get('setpoint') or {}
     for name, spec in specs.items():
         if spec.setpoint:

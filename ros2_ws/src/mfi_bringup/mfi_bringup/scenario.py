@@ -13,7 +13,10 @@ Schema (scenarios/*.yaml):
     run: {name, num_wingbeats: <int >= 1> | unbounded, mode: lockstep|paced, real_time_factor,
           composition: separate|composed, domain_id: auto|int, seed, wall_timeout_s,
           liveness_timeout_s}
-    initial: {roll, pitch, yaw, angular_velocity: [wx, wy, wz], thorax: steady|rest}  # rad, rad/s
+    initial: {roll, pitch, yaw, angular_velocity: [wx, wy, wz], thorax: steady|rest,  # rad, rad/s
+              position: [x, y, z], velocity: [vx, vy, vz]}        # m, m/s (fixed frame world)
+    plant: {dof: attitude|6dof, wind: [vx, vy, vz], wind_step: [..], wind_step_time_s,
+            gust: [..], gust_start_s, gust_duration_s}            # m/s, s (docs/plant.md)
     setpoint: {roll, pitch, yaw}                                     # rad (controller)
     record: {storage: mcap|sqlite3, host, size_budget_bytes} | false
     maneuver: {axis: roll|pitch|yaw|null}                            # read by scripts/fly.py
@@ -42,7 +45,9 @@ RECORDER_NODE = ('mfi_bringup', 'recorder_node')
 SECTIONS: Mapping[str, tuple[str, ...]] = {
     'run': ('name', 'num_wingbeats', 'mode', 'real_time_factor', 'composition', 'domain_id',
             'seed', 'wall_timeout_s', 'liveness_timeout_s'),
-    'initial': ('roll', 'pitch', 'yaw', 'angular_velocity', 'thorax'),
+    'initial': ('roll', 'pitch', 'yaw', 'angular_velocity', 'thorax', 'position', 'velocity'),
+    'plant': ('dof', 'wind', 'wind_step', 'wind_step_time_s', 'gust', 'gust_start_s',
+              'gust_duration_s'),
     'setpoint': ('roll', 'pitch', 'yaw'),
     'record': ('storage', 'host', 'size_budget_bytes'),
     'maneuver': ('axis',),
@@ -73,6 +78,10 @@ RUN_SPECS = {s.name: s for s in (
 #: run.<key> -> the plant parameter it sets.
 RUN_TO_PLANT = {'mode': 'mode', 'real_time_factor': 'real_time_factor',
                 'liveness_timeout_s': 'liveness_timeout_s'}
+#: plant.<key> -> the plant parameter it sets (degrees of freedom and wind).
+PLANT_KEYS = {'dof': 'dof', 'wind': 'wind.velocity', 'wind_step': 'wind.step',
+              'wind_step_time_s': 'wind.step_time_s', 'gust': 'wind.gust',
+              'gust_start_s': 'wind.gust_start_s', 'gust_duration_s': 'wind.gust_duration_s'}
 MANEUVER_AXES = ('roll', 'pitch', 'yaw', None)
 
 
@@ -236,6 +245,7 @@ def check_config(config: dict[str, Any]) -> dict[str, NodeSpec]:
     plant = specs[owner] if specs[owner].plant else None
     _check_run(config.get('run') or {}, specs, plant, owner)
     _check_initial(config.get('initial') or {}, plant, owner)
+    _check_plant(config.get('plant') or {}, plant, owner)
     _check_setpoint(config.get('setpoint') or {}, specs)
     _check_record(config)
     _check_hosts(config)
@@ -289,6 +299,18 @@ def _check_initial(initial: dict[str, Any], plant: NodeSpec | None, owner: str) 
     for key in initial:
         initial[key] = _check(plant.parameters()[f'initial.{key}'], initial[key],
                               f'initial.{key}')
+
+
+def _check_plant(section: dict[str, Any], plant: NodeSpec | None, owner: str) -> None:
+    if section and plant is None:
+        raise LaunchError(f'plant: the time owner {owner!r} is no plant; it takes no dof or wind')
+    for key in section:
+        section[key] = _check(plant.parameters()[PLANT_KEYS[key]], section[key], f'plant.{key}')
+    if section.get('dof', 'attitude') == 'attitude':
+        moving = [k for k in PLANT_KEYS if k not in ('dof',) and k in section]
+        if moving:
+            raise LaunchError(f'plant.{moving[0]}: wind acts only in free flight; set plant.dof: '
+                              '6dof')
 
 
 def _check_setpoint(setpoint: dict[str, Any], specs: dict[str, NodeSpec]) -> None:

@@ -292,6 +292,12 @@ class FlightParams:
             raise PlantConfigError('flight.wind_step_time_s must be a time [s] or inf, got nan')
         _finite('flight.gust_start_s', self.gust_start_s)
         _positive('flight.gust_duration_s', self.gust_duration_s)
+        if self.dof == 'attitude':
+            for name in ('wind_m_s', 'wind_step_m_s', 'gust_m_s'):
+                if np.any(np.asarray(getattr(self, name), dtype=float) != 0.0):
+                    raise PlantConfigError(
+                        f"flight.{name} = {getattr(self, name)}: wind acts only with flight.dof "
+                        "'6dof' (the attitude plant's loads see no air motion)")
         n = self.blade_strips
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or not (
                 MIN_BLADE_STRIPS <= n <= MAX_BLADE_STRIPS):

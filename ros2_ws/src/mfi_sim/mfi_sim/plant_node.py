@@ -31,8 +31,8 @@ from mfi_msgs.srv import ResetPlant
 from mfi_sim import stepping
 from mfi_sim.errors import PlantConfigError
 from mfi_sim.kinematics import desired_angles, g_basis
-from mfi_sim.node_params import PLANT_PARAMS
-from mfi_sim.params import NumericsParams, PlantConfig, load_plant_config
+from mfi_sim.node_params import PLANT_PARAMS, WIND_PARAMS
+from mfi_sim.params import FlightParams, NumericsParams, PlantConfig, load_plant_config
 from mfi_sim.plant import Plant
 from mfi_sim.stepping import Stepper, SteppingConfig
 from mfi_sim.trim import hover_rate_offset
@@ -59,6 +59,8 @@ class PlantNode(Node):
         self.initial_euler = [p[f'initial.{axis}'] for axis in ('roll', 'pitch', 'yaw')]
         self.initial_omega = p['initial.angular_velocity']
         self.initial_thorax = p['initial.thorax']
+        self.initial_position = np.asarray(p['initial.position'], dtype=float)
+        self.initial_velocity = np.asarray(p['initial.velocity'], dtype=float)
         self.wait_for = p['wait_for']
         self.liveness_timeout_s = p['liveness_timeout_s']
         self.startup_timeout_s = p['startup_timeout_s']
@@ -70,7 +72,13 @@ class PlantNode(Node):
             base = load_plant_config(config_file) if config_file else PlantConfig()
         except PlantConfigError as err:
             raise ParameterError(f"parameter 'plant_config': {err}") from err
-        self.plant = Plant(replace(base, numerics=NumericsParams(steps_per_wingbeat=steps)))
+        flight = flight_from_parameters(p, base.flight)
+        if flight.dof == 'attitude' and np.any(self.initial_velocity != 0.0):
+            raise ParameterError(
+                f"parameter 'initial.velocity' = {self.initial_velocity.tolist()}: must be zero "
+                "with dof 'attitude' (the CoM does not move); set dof to '6dof'")
+        self.plant = Plant(replace(base, numerics=NumericsParams(steps_per_wingbeat=steps),
+                                   flight=flight))
         # Load (or compile) the numba kernel now, not in the first wingbeat: one throwaway step.
         Plant(self.plant.config).step_wingbeat(command.KinematicCommand())
         # Eq. 11 targets at the sample phases 2 pi (i + 1) / n: the (cos, sin, g) basis is the
@@ -119,10 +127,13 @@ class PlantNode(Node):
         start = np.asarray(omega, dtype=float)
         if thorax == 'steady':  # flapping already: start on the orbit with this mean rate
             start = start + orbit_rate_offset(self.plant.config)
-        self.plant.reset(R0=R0, omega0_rad_s=start, thorax=thorax)
+        x0, v0 = self.initial_position, self.initial_velocity
+        self.plant.reset(R0=R0, omega0_rad_s=start, thorax=thorax, position_m=x0,
+                         velocity_m_s=v0)
         self.end_ns, om0, n = 0, np.asarray(omega, dtype=float), self._sample_phase.size
         self.hold = (np.broadcast_to(R0, (n, 3, 3)).copy(), np.broadcast_to(om0, (n, 3)).copy(),
-                     euler_from_matrix(R0), om0)  # the pre-flight hold's samples
+                     euler_from_matrix(R0), om0, np.broadcast_to(x0, (n, 3)).copy(),
+                     np.broadcast_to(v0, (n, 3)).copy())  # the pre-flight hold's samples
 
     def _on_reset(self, request: ResetPlant.Request, response: ResetPlant.Response):
         av = request.angular_velocity
@@ -184,7 +195,8 @@ class PlantNode(Node):
         start_s = self.end_ns / conv.NS_PER_S
         self.end_ns += round(conv.NS_PER_S / cmd.frequency_hz)
         t_s = self._samples(k, cmd.frequency_hz, start_s, wb.R, wb.omega_rad_s,
-                            wb.mean_euler_rad, wb.mean_omega_rad_s)
+                            wb.mean_euler_rad, wb.mean_omega_rad_s, wb.position_m,
+                            wb.velocity_m_s)
         self.stepper.published(k, flown_s)
         if k == 0:
             self.get_logger().info('flying: command 0 answered the hold (the loop is closed)')
@@ -195,7 +207,8 @@ class PlantNode(Node):
             msgs = conv.truth_msgs(
                 k, self.end_ns, np.concatenate([wb.mean_euler_rad, wb.mean_omega_rad_s]), wb.R[-1],
                 euler_from_matrix(wb.R[-1]), wb.omega_rad_s[-1], wb.mean_torque_body_Nm,
-                wb.mean_force_body_N)
+                wb.mean_force_body_N, wb.position_m[-1], wb.velocity_m_s[-1],
+                wb.mean_position_m, wb.mean_velocity_m_s)
             for pub, msg in zip(self._truth_pubs, msgs, strict=True):
                 pub.publish(msg)
 
@@ -205,11 +218,13 @@ class PlantNode(Node):
         return desired_angles(self._basis, cmd.params, k.stroke_amplitude_rad,
                               k.rotation_amplitude_rad)
 
-    def _samples(self, k: int, f: float, start_s: float, R, omega, mean_euler, mean_omega):
+    def _samples(self, k: int, f: float, start_s: float, R, omega, mean_euler, mean_omega,
+                 position, velocity):
         """Publish PlantWingbeat k (the sensors' input: first) and /clock; the sample times [s]."""
         t_s = start_s + self._sample_phase / f
         self._last_wingbeat_msg = conv.plant_wingbeat_msg(
-            k, self.end_ns, f, start_s, t_s, R, omega, mean_euler, mean_omega)
+            k, self.end_ns, f, start_s, t_s, R, omega, mean_euler, mean_omega, position,
+            velocity)
         self.wingbeat_pub.publish(self._last_wingbeat_msg)
         self.clock_pub.publish(ClockMsg(clock=conv.time_msg(self.end_ns)))
         return t_s
@@ -222,6 +237,27 @@ class PlantNode(Node):
             self.get_logger().info(f'speed: {speed[0]:.1f} wingbeats/s from wingbeat 0, '
                                    f'{speed[1]:.1f} wingbeats/s steady (second half)')
         self.done_code = 0
+
+
+def flight_from_parameters(p: dict, base: FlightParams) -> FlightParams:
+    """The plant's flight section: dof and wind from the node parameters, the rest (gravity,
+    blade strips) from the plant_config file, which must not set dof or wind otherwise."""
+    values = {'dof': p['dof'], **{f: _tuple(p[name]) for name, f in WIND_PARAMS.items()}}
+    default = FlightParams()
+    for name, field in (('dof', 'dof'), *WIND_PARAMS.items()):
+        mine = getattr(base, field)
+        if mine != getattr(default, field) and mine != values[field]:
+            raise ParameterError(
+                f"parameter 'plant_config': flight.{field} = {mine!r} conflicts with the node "
+                f"parameter '{name}' = {values[field]!r}; set it through '{name}'")
+    try:
+        return replace(base, **values)
+    except PlantConfigError as err:
+        raise ParameterError(f'parameters dof/wind.*: {err}') from err
+
+
+def _tuple(v):
+    return tuple(float(x) for x in v) if isinstance(v, list | tuple) else v
 
 
 def main(args: list[str] | None = None) -> int:

@@ -96,11 +96,17 @@ class WingbeatSamples:
     t_s: np.ndarray  # (n,) [s]
     R: np.ndarray  # (n, 3, 3) body to fixed
     omega_rad_s: np.ndarray  # (n, 3) body frame
+    position_m: np.ndarray | None = None  # (n, 3) CoM [m, fixed frame]; None: not sent
+    velocity_m_s: np.ndarray | None = None  # (n, 3) CoM [m/s, fixed frame]; None: not sent
 
 
 def plant_wingbeat_msg(index: int, end_ns: int, frequency_hz: float, start_s: float,
                        t_s: np.ndarray, R: np.ndarray, omega_rad_s: np.ndarray,
-                       mean_euler: np.ndarray, mean_omega: np.ndarray) -> PlantWingbeat:
+                       mean_euler: np.ndarray, mean_omega: np.ndarray,
+                       position_m: np.ndarray | None = None,
+                       velocity_m_s: np.ndarray | None = None) -> PlantWingbeat:
+    """PlantWingbeat of one wingbeat's samples; position (n, 3) [m] and velocity (n, 3) [m/s]
+    in the fixed frame (None: the origin and zero, the attitude plant at rest)."""
     msg = PlantWingbeat()
     msg.header.stamp = time_msg(end_ns)
     msg.header.frame_id = FIXED_FRAME
@@ -111,13 +117,19 @@ def plant_wingbeat_msg(index: int, end_ns: int, frequency_hz: float, start_s: fl
     msg.sample_time_s = _darray(t_s)
     msg.rotation = _darray(R.reshape(-1))
     msg.angular_velocity = _darray(omega_rad_s.reshape(-1))
+    n = len(t_s)
+    msg.position = _darray(np.zeros(3 * n) if position_m is None
+                           else np.asarray(position_m, dtype=float).reshape(-1))
+    msg.velocity = _darray(np.zeros(3 * n) if velocity_m_s is None
+                           else np.asarray(velocity_m_s, dtype=float).reshape(-1))
     msg.mean_euler = _vec(mean_euler)
     msg.mean_angular_velocity = _vec(mean_omega)
     return msg
 
 
 def samples_from_msg(msg: PlantWingbeat) -> WingbeatSamples:
-    """Validate and unpack a PlantWingbeat (sizes consistent, all finite)."""
+    """Validate and unpack a PlantWingbeat (sizes consistent, all finite). Position and
+    velocity are optional (empty: None; a source without translation); if sent, 3 n each."""
     n = int(msg.num_samples)
     t = np.frombuffer(msg.sample_time_s, dtype=np.float64) if n else np.empty(0)
     R = np.frombuffer(msg.rotation, dtype=np.float64)
@@ -135,8 +147,19 @@ def samples_from_msg(msg: PlantWingbeat) -> WingbeatSamples:
         raise MessageError('PlantWingbeat samples overflow to a non-finite sum')
     if not (math.isfinite(msg.frequency_hz) and msg.frequency_hz > 0.0):
         raise MessageError(f'PlantWingbeat.frequency_hz = {msg.frequency_hz} must be > 0')
+    trans = []
+    for name in ('position', 'velocity'):
+        a = np.frombuffer(getattr(msg, name), dtype=np.float64)
+        if a.size not in (0, 3 * n):
+            raise MessageError(f'PlantWingbeat.{name} has {a.size} entries; expected 0 or '
+                               f'3 num_samples = {3 * n}')
+        if a.size and not math.isfinite(float(a.sum())):
+            _finite(f'PlantWingbeat.{name}', a)
+            raise MessageError(f'PlantWingbeat.{name} overflows to a non-finite sum')
+        trans.append(a.reshape(n, 3) if a.size else None)
     return WingbeatSamples(int(msg.wingbeat_index), time_ns(msg.header.stamp),
-                           float(msg.frequency_hz), t, R.reshape(n, 3, 3), om.reshape(n, 3))
+                           float(msg.frequency_hz), t, R.reshape(n, 3, 3), om.reshape(n, 3),
+                           *trans)
 
 
 def thorax_msg(index: int, end_ns: int, t_s: np.ndarray, inputs_uNm: np.ndarray,
@@ -184,8 +207,19 @@ def quaternion_from_matrix(R: np.ndarray) -> Quaternion:
 
 def truth_msgs(index: int, end_ns: int, mean_state: np.ndarray, R_end: np.ndarray,
                euler_end: np.ndarray, omega_end: np.ndarray, mean_torque: np.ndarray,
-               mean_force: np.ndarray) -> tuple[TruthState, PoseStamped, TwistStamped]:
-    """The truth of one wingbeat as TruthState and the standard pose and twist views."""
+               mean_force: np.ndarray, position_end: np.ndarray | None = None,
+               velocity_end: np.ndarray | None = None, mean_position: np.ndarray | None = None,
+               mean_velocity: np.ndarray | None = None,
+               ) -> tuple[TruthState, PoseStamped, TwistStamped]:
+    """The truth of one wingbeat as TruthState and the standard pose and twist views.
+
+    Position and velocity [m, m/s; fixed frame] default to zero (an attitude plant at the
+    origin). The pose carries the end position and orientation (fixed frame); the twist is in
+    the body frame: the body rates and the end velocity rotated into it (R_end^T v).
+    """
+    zero = np.zeros(3)
+    p_end, v_end = (zero if x is None else np.asarray(x, dtype=float)
+                    for x in (position_end, velocity_end))
     stamp = time_msg(end_ns)
     q = quaternion_from_matrix(R_end)
     truth = TruthState()
@@ -198,15 +232,22 @@ def truth_msgs(index: int, end_ns: int, mean_state: np.ndarray, R_end: np.ndarra
     truth.angular_velocity_end = _vec(omega_end)
     truth.mean_torque = _vec(mean_torque)
     truth.mean_force = _vec(mean_force)
+    truth.position_end = _vec(p_end)
+    truth.velocity_end = _vec(v_end)
+    truth.mean_position = _vec(zero if mean_position is None else mean_position)
+    truth.mean_velocity = _vec(zero if mean_velocity is None else mean_velocity)
     pose = PoseStamped()
     pose.header.stamp = stamp
     pose.header.frame_id = FIXED_FRAME
+    pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = p_end.tolist()
     pose.pose.orientation = q
     twist = TwistStamped()
     twist.header.stamp = stamp
     twist.header.frame_id = BODY_FRAME
     twist.twist.angular.x, twist.twist.angular.y, twist.twist.angular.z = (
         np.asarray(omega_end, dtype=float).tolist())
+    twist.twist.linear.x, twist.twist.linear.y, twist.twist.linear.z = (
+        np.asarray(R_end, dtype=float).T @ v_end).tolist()
     return truth, pose, twist
 
 
