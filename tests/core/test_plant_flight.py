@@ -213,3 +213,22 @@ def test_wind_profile_and_flight_validation():
     assert cfg.flight.dof == '6dof' and cfg.flight.wind_m_s == (0.5, 0, 0)
     with pytest.raises(PlantConfigError, match=r'flight\.dof'):
         BatchPlant(PlantConfig(), 2, insect_configs=[PlantConfig(), flight()])
+
+
+def test_hover_physics_lift_scales_with_frequency_squared_and_motion_is_damped():
+    """Quasi-steady loads scale with the wing speed squared, and the feed-forward makes the
+    wing motion's shape independent of the frequency: mean lift / f^2 is constant (to the
+    thorax's tracking and the body's oscillation, < 1%). The body's motion is resisted: the
+    flapping counter-torque damps every rate (c > 0, yaw the most) and the translational force
+    opposes the velocity on every axis."""
+    from mfi_sim.free_flight import drag_coefficients, lift_and_thorax, rate_damping
+
+    rows = lift_and_thorax((110.0, 130.0, 150.0))
+    k = [r['lift_N'] / r['frequency_hz'] ** 2 for r in rows]
+    assert max(k) / min(k) < 1.01
+    assert rows[-1]['peak_input_uNm'] < 10.0  # 150 Hz: every corner inside the thorax limit
+    damping = rate_damping()
+    assert all(d['damping_Nms'] > 0.0 for d in damping.values())
+    assert damping['yaw']['time_constant_s'] < damping['roll']['time_constant_s']
+    drag = drag_coefficients()
+    assert all(c > 0.0 for axis in 'xyz' for c in drag[axis])
