@@ -130,6 +130,35 @@ def drag_coefficients() -> dict[str, list[float]]:
     return out
 
 
+#: Steps per wingbeat of the convergence table.
+CONVERGENCE_STEPS = (100, 200, 400, 800)
+
+
+def step_convergence(translational: bool) -> list[float]:
+    """Largest change of the end state (position [mm], velocity [m/s], rate [100 rad/s], R)
+    after two wingbeats of a moving, turning body in wind, per halving of the step from each
+    CONVERGENCE_STEPS entry to the next (ratio 4 per halving: second order)."""
+    from mfi_common.rotation import matrix_from_euler
+
+    from .params import AeroParams, NumericsParams
+
+    states = []
+    for n in CONVERGENCE_STEPS:
+        cfg = PlantConfig(aero=AeroParams(translational=translational),
+                          numerics=NumericsParams(steps_per_wingbeat=n),
+                          flight=FlightParams(dof='6dof', wind_m_s=(0.3, -0.2, 0.1)))
+        plant = Plant(cfg)
+        plant.reset(matrix_from_euler(0.3, -0.2, 0.5), [5.0, -8.0, 3.0], 'steady',
+                    velocity_m_s=[0.5, 0.2, -0.3])
+        for _ in range(2):
+            plant.step_wingbeat(KinematicCommand(0.3, -0.5, 0.2, frequency_hz=140.0),
+                                record=False)
+        s = plant.state
+        states.append(np.concatenate([s.position_m * 1e3, s.velocity_m_s,
+                                      s.omega_rad_s * 1e-2, s.R.ravel()]))
+    return [float(np.max(np.abs(a - b))) for a, b in itertools.pairwise(states)]
+
+
 def main(argv: list[str] | None = None) -> int:
     del argv
     cfg = PlantConfig(flight=FlightParams(dof='6dof'))
@@ -157,6 +186,11 @@ def main(argv: list[str] | None = None) -> int:
               f'(m / c = {m / c[0] * 1e3:.0f} ms)')
     print('pitch torque per forward speed [uNm s/m]: '
           + ', '.join(f'{x * 1e6:.3f}' for x in drag['pitch_torque_per_vx']))
+    for tr, what in ((False, 'rotational + added mass'), (True, 'full model')):
+        d = step_convergence(tr)
+        print(f'step halving ({what}), n = {CONVERGENCE_STEPS}: changes '
+              + ', '.join(f'{x:.3g}' for x in d) + '; ratios '
+              + ', '.join(f'{a / b:.2f}' for a, b in itertools.pairwise(d)))
     return 0
 
 
