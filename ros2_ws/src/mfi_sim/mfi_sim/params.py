@@ -234,8 +234,10 @@ STANDARD_GRAVITY_M_S2 = 9.80665
 #: The plant's degrees of freedom: the paper's attitude-only plant, or free flight.
 DOF_MODES = ('attitude', '6dof')
 #: Blade strips per wing in 6-DOF (accuracy against a fine reference in docs/plant.md). Two
-#: already reproduce the planform moments exactly at zero body velocity (aero.strip_quadrature).
-DEFAULT_BLADE_STRIPS = 3
+#: already reproduce the planform moments exactly at zero body velocity (aero.strip_quadrature);
+#: four are the fastest (one 4-wide AVX2 vector of the strip loop: 30,000 wingbeats/s against
+#: 22,000 for three) and within 0.2% of 32 strips.
+DEFAULT_BLADE_STRIPS = 4
 #: Fewest blade strips allowed.
 MIN_BLADE_STRIPS = 2
 #: Most blade strips allowed (the interpolatory weights stay well conditioned up to here).
