@@ -173,9 +173,12 @@ def test_6dof_node_publishes_the_core_translation() -> None:
             np.testing.assert_array_equal(hold.position_m, np.broadcast_to(x0, (hold.t_s.size, 3)))
             cfg = PlantConfig(flight=FlightParams(dof='6dof', wind_m_s=tuple(wind),
                                                   wind_step_time_s=0.0))
+            from mfi_sim.trim import hover_orbit
+
+            w_off, v_off = hover_orbit(cfg)
             core = Plant(cfg)
-            core.reset(omega0_rad_s=hover_rate_offset(cfg), thorax='steady', position_m=x0,
-                       velocity_m_s=v0)
+            core.reset(omega0_rad_s=w_off, thorax='steady', position_m=x0,
+                       velocity_m_s=np.asarray(v0) + v_off)
             for k in range(3):
                 before = len(out['truth'])
                 pub.publish(conv.command_msg(k, (0.0, 0.2, 0.2), 124.0, 0))

@@ -18,7 +18,7 @@ from mfi_common.command import KinematicCommand
 
 from .params import FlightParams, PlantConfig
 from .plant import Plant
-from .trim import HOVER_SETTLE_WINGBEATS, hover_loads, hover_rate_offset, load_hover_trim
+from .trim import HOVER_SETTLE_WINGBEATS, hover_loads, hover_orbit, load_hover_trim
 
 #: Frequencies of the lift map and thorax range [Hz] (the physics notes' map spans 120-160).
 FREQUENCIES_HZ = (100.0, 110.0, 120.0, 130.0, 140.0, 150.0, 155.0, 160.0)
@@ -75,17 +75,17 @@ def rate_damping() -> dict[str, dict[str, float]]:
     """
     cfg = six_dof()
     cmd = load_hover_trim()
-    offset = hover_rate_offset(cfg, cmd)
+    offset, v_off = hover_orbit(cfg, cmd)
     J = np.array(cfg.body.inertia_kg_m2)
     base = Plant(cfg)
-    base.reset(omega0_rad_s=offset, thorax='steady')
+    base.reset(omega0_rad_s=offset, thorax='steady', velocity_m_s=v_off)
     b0 = base.step_wingbeat(cmd, record=False)
     out = {}
     for axis, name in enumerate(('roll', 'pitch', 'yaw')):
         kick = np.zeros(3)
         kick[axis] = RATE_KICK_RAD_S
         plant = Plant(cfg)
-        plant.reset(omega0_rad_s=offset + kick, thorax='steady')
+        plant.reset(omega0_rad_s=offset + kick, thorax='steady', velocity_m_s=v_off)
         t, w = [], []
         for k in range(DAMPING_WINGBEATS):
             wb = plant.step_wingbeat(cmd, record=False)
@@ -107,13 +107,13 @@ def drag_coefficients() -> dict[str, list[float]]:
     and the mean pitch torque per forward speed [N m s/m], at each of DRAG_SPEEDS_M_S."""
     cfg = six_dof()
     cmd = load_hover_trim()
-    offset = hover_rate_offset(cfg, cmd)
+    offset, v_off = hover_orbit(cfg, cmd)
 
     def mean_loads(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         plant = Plant(cfg)
         plant.reset(thorax='steady')
         for _ in range(HOVER_SETTLE_WINGBEATS):
-            plant.reset(omega0_rad_s=offset, thorax='keep', velocity_m_s=v)
+            plant.reset(omega0_rad_s=offset, thorax='keep', velocity_m_s=v_off + v)
             wb = plant.step_wingbeat(cmd, record=False)
         return wb.mean_force_body_N, wb.mean_torque_body_Nm
 

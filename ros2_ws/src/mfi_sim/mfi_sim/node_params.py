@@ -54,7 +54,9 @@ PLANT_PARAMS = (
               'Initial CoM position [m, fixed frame world, z up]; attitude mode holds it.',
               low=-MAX_POSITION_M, high=MAX_POSITION_M, length=3),
     ParamSpec('initial.velocity', [0.0, 0.0, 0.0],
-              'Initial CoM velocity [m/s, fixed frame]; must be zero with dof attitude.',
+              'Initial CoM velocity [m/s, fixed frame]; must be zero with dof attitude. With '
+              'initial.thorax steady in 6dof the plant starts on the hover orbit '
+              '(mfi_sim.trim.hover_orbit added), so this is the first wingbeat\'s mean.',
               low=-MAX_SPEED_M_S, high=MAX_SPEED_M_S, length=3),
     ParamSpec('dof', 'attitude',
               "Degrees of freedom: 'attitude' (the paper's plant, CoM fixed) or '6dof' (free "

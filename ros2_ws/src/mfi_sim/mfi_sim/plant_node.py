@@ -35,7 +35,7 @@ from mfi_sim.node_params import PLANT_PARAMS, WIND_PARAMS
 from mfi_sim.params import FlightParams, NumericsParams, PlantConfig, load_plant_config
 from mfi_sim.plant import Plant
 from mfi_sim.stepping import Stepper, SteppingConfig
-from mfi_sim.trim import hover_rate_offset
+from mfi_sim.trim import hover_orbit, hover_rate_offset
 
 #: Exit status when the run ends because the graph went silent (liveness) or never became ready.
 EXIT_LIVENESS = 3
@@ -45,6 +45,8 @@ WATCH_PERIOD_S = 0.05
 FINAL_ACK_TIMEOUT_S = 5.0
 #: The hover orbit's start rate per plant configuration: a few wingbeats simulated, once.
 orbit_rate_offset = functools.cache(hover_rate_offset)
+#: 6-DOF: the hover orbit's start rate and velocity (mfi_sim.trim.hover_orbit), once.
+orbit_offsets = functools.cache(hover_orbit)
 
 
 class PlantNode(Node):
@@ -125,11 +127,16 @@ class PlantNode(Node):
     def _reset_state(self, euler, omega, thorax: str) -> None:
         R0 = matrix_from_euler(*euler)
         start = np.asarray(omega, dtype=float)
-        if thorax == 'steady':  # flapping already: start on the orbit with this mean rate
-            start = start + orbit_rate_offset(self.plant.config)
         x0, v0 = self.initial_position, self.initial_velocity
+        v_start = v0
+        if thorax == 'steady':  # flapping already: start on the orbit with these mean rates
+            if self.plant.config.flight.dof == '6dof':
+                w_off, v_off = orbit_offsets(self.plant.config)
+                start, v_start = start + w_off, v0 + v_off
+            else:
+                start = start + orbit_rate_offset(self.plant.config)
         self.plant.reset(R0=R0, omega0_rad_s=start, thorax=thorax, position_m=x0,
-                         velocity_m_s=v0)
+                         velocity_m_s=v_start)
         self.end_ns, om0, n = 0, np.asarray(omega, dtype=float), self._sample_phase.size
         self.hold = (np.broadcast_to(R0, (n, 3, 3)).copy(), np.broadcast_to(om0, (n, 3)).copy(),
                      euler_from_matrix(R0), om0, np.broadcast_to(x0, (n, 3)).copy(),

@@ -89,6 +89,8 @@ def hover_rate_offset(config: PlantConfig | None = None,
     from .plant import Plant
 
     config = config or PlantConfig()
+    if config.flight.dof == '6dof':
+        return hover_orbit(config, cmd)[0]
     cmd = cmd or KinematicCommand(frequency_hz=config.kinematics.nominal_frequency_hz)
     offset = np.zeros(3)
     for _ in range(RATE_OFFSET_ITERATIONS):
@@ -97,6 +99,28 @@ def hover_rate_offset(config: PlantConfig | None = None,
         wb = plant.step_wingbeat(cmd, record=False)
         offset = offset - np.asarray(wb.mean_omega_rad_s)
     return offset
+
+
+def hover_orbit(config: PlantConfig,
+                cmd: KinematicCommand | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """6-DOF: (body rate [rad/s], CoM velocity [m/s, fixed frame]) at the start of a wingbeat on
+    the hover orbit, for zero wingbeat-mean rate and velocity (add the wanted means to them).
+
+    As :func:`hover_rate_offset`, and for the velocity too: the periodic aerodynamic force swings
+    the velocity within every wingbeat, so a wingbeat started at rest has a mean velocity of
+    about 2 cm/s forward at the hover trim. Found by simulation (the same fixed point).
+    """
+    from .plant import Plant
+
+    cmd = cmd or KinematicCommand(frequency_hz=config.kinematics.nominal_frequency_hz)
+    w_off, v_off = np.zeros(3), np.zeros(3)
+    for _ in range(RATE_OFFSET_ITERATIONS):
+        plant = Plant(config)
+        plant.reset(omega0_rad_s=w_off, thorax='steady', velocity_m_s=v_off)
+        wb = plant.step_wingbeat(cmd, record=False)
+        w_off = w_off - np.asarray(wb.mean_omega_rad_s)
+        v_off = v_off - np.asarray(wb.mean_velocity_m_s)
+    return w_off, v_off
 
 
 #: Wingbeats the thorax settles on a new frequency's orbit before a hover evaluation.
@@ -112,15 +136,15 @@ HOVER_START_HZ = 124.0
 def hover_loads(config: PlantConfig, cmd: KinematicCommand) -> tuple[np.ndarray, np.ndarray]:
     """Wingbeat-mean force [N] and torque [N m] (body frame) of ``cmd`` in hover: 6-DOF plant,
     thorax settled on the command's orbit, body level and at rest on the mean (the start rate
-    of :func:`hover_rate_offset`, zero velocity) at the start of the measured wingbeat."""
+    and velocity of :func:`hover_orbit`) at the start of the measured wingbeat."""
     from .plant import Plant
 
     config = replace(config, flight=replace(config.flight, dof='6dof'))
-    offset = hover_rate_offset(config, cmd)
+    w_off, v_off = hover_orbit(config, cmd)
     plant = Plant(config)
     plant.reset(thorax='steady')
     for _ in range(HOVER_SETTLE_WINGBEATS):
-        plant.reset(omega0_rad_s=offset, thorax='keep')
+        plant.reset(omega0_rad_s=w_off, thorax='keep', velocity_m_s=v_off)
         wb = plant.step_wingbeat(cmd, record=False)
     return np.asarray(wb.mean_force_body_N), np.asarray(wb.mean_torque_body_Nm)
 
