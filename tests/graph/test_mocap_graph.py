@@ -1,8 +1,7 @@
 """The mocap node in the graph through the launcher: it joins the start-up barrier (its streams may
 have no reader but the recorder) and the plant's liveness watch, and the run completes. The plant
-of today publishes no position (attitude only): every wingbeat is then rejected and counted, and
-nothing is published; a plant that fills position gets one bundle per wingbeat (hold included)
-and one pose per released sample."""
+fills position in every mode (attitude mode: the held initial position), so the mocap publishes
+one bundle per wingbeat (hold included) and one pose per released sample."""
 
 from __future__ import annotations
 
@@ -26,11 +25,7 @@ def test_mocap_in_the_open_loop_graph(tmp_path) -> None:
     assert sorted({m.wingbeat_index for _, m in plant}) == list(range(-1, TEST_WINGBEATS))
     bundles = data.get('/mfi/mocap/wingbeat', [])
     poses = data.get('/mfi/mocap/pose', [])
-    log = (run_dir / 'logs' / 'mocap.log').read_text()
-    if not len(plant[0][1].position):  # the attitude-only plant (before the 6-DOF plant lands)
-        assert not bundles and not poses
-        assert 'without position' in log and 'no pose to track' in log
-    else:
-        first = {m.wingbeat_index: m for _, m in reversed(bundles)}  # repeats are equal
-        assert sorted(first) == list(range(-1, TEST_WINGBEATS))
-        assert len(poses) == sum(m.num_samples for m in first.values()) > 0
+    assert all(len(m.position) == 3 * m.num_samples for _, m in plant)
+    first = {m.wingbeat_index: m for _, m in reversed(bundles)}  # repeats are equal
+    assert sorted(first) == list(range(-1, TEST_WINGBEATS))
+    assert len(poses) == sum(m.num_samples for m in first.values()) > 0

@@ -51,6 +51,9 @@ def _wingbeat(k: int, with_position: bool = True) -> PlantWingbeat:
     if with_position:
         msg.position = array.array('d', p.ravel().tolist())
         msg.velocity = array.array('d', np.broadcast_to(V, (STEPS, 3)).ravel().tolist())
+    else:  # a source without translation (e.g. a driver of an attitude-only rig)
+        msg.position = array.array('d')
+        msg.velocity = array.array('d')
     return msg
 
 
@@ -214,7 +217,7 @@ def test_malformed_and_position_less_messages_are_rejected_and_counted(graph) ->
         pub.publish(msg)
     spin_until(executor, lambda: node.rejected == len(bad), 'the rejections')
     assert node.no_position == 0
-    pub.publish(_wingbeat(0, with_position=False))  # the attitude-only plant of today
+    pub.publish(_wingbeat(0, with_position=False))  # a source without translation
     spin_until(executor, lambda: node.no_position == 1, 'the position-less rejection')
     assert node.rejected == len(bad) + 1 and not got['bundle'] and not got['pose']
     _send(executor, pub, got, _flight()[:2])  # still alive and tracking
@@ -237,9 +240,10 @@ def test_invalid_parameters(name, value, words) -> None:
 
 
 def test_the_plants_liveness_watch_names_a_silent_mocap() -> None:
-    """The attitude-only plant gives no position, so the mocap never answers: with the mocap's
-    bundle among the plant's watch topics (as the launcher sets it when the graph has the
-    mocap), a run whose loop stalls ends naming mfi/mocap/wingbeat, and only it."""
+    """A mocap that is in the graph but hangs (its node exists, so its endpoints are matched,
+    but it is never spun) never answers: with the mocap's bundle among the plant's watch topics
+    (as the launcher sets it when the graph has the mocap), a run whose loop stalls ends naming
+    mfi/mocap/wingbeat, and only it, with its publisher."""
     from mfi_sensors.compass_node import CompassNode
     from mfi_sensors.halteres_node import HalteresNode
     from mfi_sensors.ocelli_node import OcelliNode
@@ -255,13 +259,14 @@ def test_the_plants_liveness_watch_names_a_silent_mocap() -> None:
         nodes = [plant, MocapNode(context=ctx)] + [
             cls(context=ctx) for cls in (OcelliNode, CompassNode, HalteresNode)]
         for node in nodes:
-            executor.add_node(node)
+            if not isinstance(node, MocapNode):  # the hung one
+                executor.add_node(node)
         try:
             spin_until(executor, lambda: plant.done_code is not None, 'the liveness verdict')
             assert plant.done_code == EXIT_LIVENESS
             assert len(reasons) == 1
             assert 'silent topic(s): mfi/mocap/wingbeat (published by /mocap)' in reasons[0]
-            assert nodes[1].no_position >= 1
+            assert nodes[1].rejected == 0  # silent because hung, not because it refused
         finally:
             for node in nodes:
                 node.destroy_node()

@@ -224,3 +224,240 @@ def wing_loads(
         ]
     )
     return out[:, :3], out[:, 3:]
+
+
+# --- 6-DOF: the blade element with the body's motion in the wing velocity -----------------------
+#
+# In free flight (``flight.dof = '6dof'``) each blade element at span r moves through the air with
+#
+#     U(r) = v_b + w x (h + r e_r) + r phi' e_t        (body frame; v_b = R^T (v - wind))
+#
+# so the loads no longer separate into planform moments: the span integrals are quadratures over
+# strips. Only U's components in the section plane (e_t, e_z) count (spanwise flow is neglected,
+# as in every quasi-steady blade-element model). With the chord c = (sin varphi, -cos varphi) in
+# (t, z) the angle of attack is alpha = atan2(|c x U|, |c . U|) (= |pi/2 - |varphi|| at
+# U = r phi' e_t), the drag -1/2 rho C_D c |U| U, the lift -sign((c . U)(c x U)) 1/2 rho C_L c |U|
+# (-U_z, U_t) (perpendicular to U, on the side of the flat plate's normal force component), the
+# rotational force -C_rot rho |U| varphi' c^2 along e_n; all at the centre of pressure of the
+# element's own alpha. Added mass is the wing's own acceleration as in the attitude model (the
+# body's acceleration, ~g against phi'' r ~ 1e4 m/s^2, is neglected).
+#
+# Quadrature: K Gauss-Jacobi nodes for the weight c(r) (exact for polynomials of degree 2K - 1
+# times c), and on the same nodes the interpolatory weights for c^2 and c^3 (exact to degree
+# K - 1). At zero body velocity the integrands are polynomials of degree <= 3 (c weight) and <= 2
+# (c^2, c^3 weights), so K >= 3 reproduces :func:`wing_load` to rounding.
+
+
+def _gauss_jacobi_unit(k: int, a: float, b: float) -> tuple[NDArray, NDArray]:
+    """Nodes and weights on [0, 1] for the weight x^a (1 - x)^b."""
+    from scipy.special import roots_jacobi
+
+    t, w = roots_jacobi(k, b, a)  # weight (1 - t)^b (1 + t)^a on [-1, 1]
+    return 0.5 * (1.0 + t), w * 2.0 ** (-(a + b + 1.0))
+
+
+def strip_quadrature(aero: AeroParams, k: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Blade strips of one wing: nodes r_j [m] (k,) and weights (3, k) such that
+    ``sum_j W[m - 1, j] f(r_j) ~ int_0^R c(r)^m f(r) dr`` for m = 1, 2, 3.
+
+    Row 0: Gauss-Jacobi for c(r); rows 1, 2: interpolatory weights for c^2, c^3 on those nodes.
+    """
+    p, q = beta_shape(aero.r1, aero.r2)
+    R = aero.wing_length_m
+    scale = aero.mean_chord_m * math.gamma(p + q) / (math.gamma(p) * math.gamma(q))
+    x, w1 = _gauss_jacobi_unit(k, p - 1.0, q - 1.0)
+    W = np.empty((3, k))
+    W[0] = scale * R * w1
+    for m in (2, 3):
+        # Exact for the powers x^j, j in `powers` (k of them): interpolatory (0..k-1), except
+        # that two strips take the powers the loads at rest need (c^2: x, x^2; c^3: x, 1).
+        y, wy = _gauss_jacobi_unit(k + 2, m * (p - 1.0), m * (q - 1.0))
+        if k >= 3:  # Lagrange basis of the nodes at the points y (stable for many nodes)
+            lag = np.ones((k, y.size))
+            for j in range(k):
+                for i in range(k):
+                    if i != j:
+                        lag[j] *= (y - x[i]) / (x[j] - x[i])
+            W[m - 1] = scale**m * R * (lag @ wy)
+        else:
+            powers = (1, 2) if m == 2 else (0, 1)
+            moments = np.array([wy @ y**j for j in powers])
+            W[m - 1] = scale**m * R * np.linalg.solve(np.array([x**j for j in powers]), moments)
+    return R * x, W
+
+
+# The 6-DOF element's sines and cosines as polynomials (Chebyshev interpolants in the power
+# basis, built here at import from the one definition of each function): libm's sin costs about
+# 25 ns on this machine, and the element needs C_L and C_D per strip. Each fit is checked on a
+# dense grid to a few units of rounding (POLY_TOL) relative to its scale; they are evaluated in
+# four interleaved Horner chains (in u^4), so the latency is a quarter of one chain's. The
+# angle of attack likewise (libm's atan2: 35 ns): see :func:`angle_of_attack`.
+#: Largest relative error of the polynomial fits [-] (a few ulps).
+POLY_TOL = 1e-14
+#: |x| up to which _sincos uses its polynomials [rad] (wing angles; larger ones take libm).
+SINCOS_RANGE_RAD = 2.0
+
+
+def _power_fit(f, lo: float, hi: float, deg: int) -> NDArray[np.float64]:
+    """Coefficients (4, m) of the degree-`deg` Chebyshev interpolant of f on [lo, hi] in the
+    variable u = (x - mid) / half, checked against f to POLY_TOL: row i holds the coefficients
+    of u^i, u^(i + 4), ... (highest first) for :func:`_horner`."""
+    from numpy.polynomial import chebyshev
+
+    def g(u):
+        return f(0.5 * (hi + lo) + 0.5 * (hi - lo) * u)
+
+    c = chebyshev.cheb2poly(chebyshev.chebinterpolate(g, deg))
+    u = np.linspace(-1.0, 1.0, 20001)
+    ref = g(u)
+    err = np.max(np.abs(np.polyval(c[::-1], u) - ref)) / np.max(np.abs(ref))
+    if not err < POLY_TOL:
+        raise RuntimeError(f'polynomial fit error {err:.3g} above {POLY_TOL}')
+    m = (c.size + 3) // 4  # chain i holds the powers i, i + 4, ... (highest first)
+    four = np.zeros(4 * m)
+    four[:c.size] = c
+    return np.ascontiguousarray(four.reshape(m, 4).T[:, ::-1])
+
+
+def _sinc_sqrt(w):
+    r = np.sqrt(w)
+    return np.where(w > 0.0, np.sin(r) / np.where(r > 0.0, r, 1.0), 1.0)
+
+
+#: alpha in [0, pi/2] -> u = (alpha - pi/4) / (pi/4) for the C_L and C_D polynomials.
+_ALPHA_MID = 0.25 * math.pi
+_ALPHA_INV_HALF = 4.0 / math.pi
+#: Degree of the C_L and C_D polynomials (16 misses POLY_TOL for C_D).
+COEFFICIENT_DEGREE = 18
+_CL_POLY = _power_fit(lambda a: CL0 + CL1 * np.sin(CL_K * a - CL_PHASE_RAD), 0.0, math.pi / 2,
+                      COEFFICIENT_DEGREE)
+_CD_POLY = _power_fit(lambda a: CD0 - CD1 * np.cos(CD_K * a - CD_PHASE_RAD), 0.0, math.pi / 2,
+                      COEFFICIENT_DEGREE)
+#: sin x = x S(x^2), cos x = C(x^2) for |x| <= SINCOS_RANGE_RAD; in u of w = x^2.
+_SC_W_HALF = 0.5 * SINCOS_RANGE_RAD**2
+_SIN_POLY = _power_fit(_sinc_sqrt, 0.0, SINCOS_RANGE_RAD**2, 12)
+_COS_POLY = _power_fit(lambda w: np.cos(np.sqrt(w)), 0.0, SINCOS_RANGE_RAD**2, 12)
+
+
+def _atanc_sqrt(w):
+    r = np.sqrt(w)
+    return np.where(w > 0.0, np.arctan(r) / np.where(r > 0.0, r, 1.0), 1.0)
+
+
+#: atan t = t P(t^2) for |t| <= 1; P in u = 2 t^2 - 1 (its singularity at t^2 = -1 allows
+#: degree 18 for rounding accuracy).
+_ATAN_POLY = _power_fit(_atanc_sqrt, 0.0, 1.0, 18)
+
+
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def _horner(c, u):
+    """The polynomial of :func:`_power_fit`'s coefficients c (4, m) at u."""
+    u2 = u * u
+    u4 = u2 * u2
+    p0, p1, p2, p3 = c[0, 0], c[1, 0], c[2, 0], c[3, 0]
+    for i in range(1, c.shape[1]):
+        p0 = p0 * u4 + c[0, i]
+        p1 = p1 * u4 + c[1, i]
+        p2 = p2 * u4 + c[2, i]
+        p3 = p3 * u4 + c[3, i]
+    return (p0 + u * p1) + u2 * (p2 + u * p3)
+
+
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def _sincos(x):
+    """(sin x, cos x), by polynomials for |x| <= SINCOS_RANGE_RAD."""
+    if abs(x) > SINCOS_RANGE_RAD:
+        return math.sin(x), math.cos(x)
+    u = (x * x - _SC_W_HALF) / _SC_W_HALF
+    return x * _horner(_SIN_POLY, u), _horner(_COS_POLY, u)
+
+
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def angle_of_attack(y, x):
+    """atan2(y, x) in [0, pi/2] for y, x >= 0 (0 at 0, 0): pi/4 + atan((y - x) / (y + x)), one
+    division, one polynomial, no branch."""
+    d = y + x
+    t = (y - x) / (d if d > 0.0 else 1.0)
+    a = 0.25 * math.pi + t * _horner(_ATAN_POLY, 2.0 * t * t - 1.0)
+    return a if d > 0.0 else 0.0
+
+
+@nb.njit(cache=True, fastmath=FASTMATH)
+def wing_load_6dof(
+    side, phi, vphi, dphi, dvphi, ddphi, ddvphi, hx, hy, hz, vx, vy, vz, wx, wy, wz, C, SR, SW,
+):  # fmt: skip
+    """Aerodynamic force and torque of one wing on the body with the body's motion, body frame.
+
+    As :func:`wing_load`, plus (vx, vy, vz) the CoM's velocity relative to the air [m/s] and
+    (wx, wy, wz) the body rate [rad/s], both body frame; SR (K,) strip spans [m] and SW (3, K)
+    weights from :func:`strip_quadrature`. Returns (Fx, Fy, Fz, Tx, Ty, Tz) [N, N m].
+    The sines, cosines and force coefficients are the polynomials above (equal to libm's and
+    the Dickinson fits to a few ulps).
+    """
+    sp, cp = _sincos(phi)
+    sv, cv = _sincos(vphi)
+    rho = C[I_RHO]
+    x0 = C[I_X0]
+    # U(r) in the section plane, linear in r: (a_t + r b_t, a_z + r b_z), using
+    # (w x e_r) . e_t = -s w_z and (w x e_r) . e_z = s (w . e_t).
+    ox = vx + (wy * hz - wz * hy)
+    oy = vy + (wz * hx - wx * hz)
+    oz = vz + (wx * hy - wy * hx)
+    u_a_t = ox * cp - side * oy * sp
+    u_a_z = oz
+    u_b_t = dphi - side * wz
+    u_b_z = side * (wx * cp - side * wy * sp)
+    k_tr = 0.5 * rho if C[I_SW_TR] != 0.0 else 0.0
+    k_rot = -C[I_C_ROTCOEF] * rho * dvphi if C[I_SW_ROT] != 0.0 else 0.0
+    ft_t = ft_z = at_t = at_z = bt_t = bt_z = 0.0  # translational: force, span and chord moments
+    fr = ar = br = 0.0  # rotational (along e_n)
+    for j in range(SR.shape[0]):
+        r = SR[j]
+        ut = u_a_t + r * u_b_t
+        uz = u_a_z + r * u_b_z
+        us = math.sqrt(ut * ut + uz * uz)
+        dot = sv * ut - cv * uz
+        crs = sv * uz + cv * ut
+        alpha = angle_of_attack(abs(crs), abs(dot))
+        dcp = CP_SLOPE * alpha / math.pi + CP_OFFSET - x0  # centre of pressure from the axis
+        ua = (alpha - _ALPHA_MID) * _ALPHA_INV_HALF
+        cl = _horner(_CL_POLY, ua)
+        cd = _horner(_CD_POLY, ua)
+        pr = dot * crs
+        sl = cl * ((1.0 if pr < 0.0 else 0.0) - (1.0 if pr > 0.0 else 0.0))  # -cl sign(pr)
+        e_t = k_tr * us * (-cd * ut - sl * uz)
+        e_z = k_tr * us * (-cd * uz + sl * ut)
+        w1 = SW[0, j]
+        w2 = SW[1, j]
+        ft_t += w1 * e_t
+        ft_z += w1 * e_z
+        at_t += w1 * r * e_t
+        at_z += w1 * r * e_z
+        bt_t += w2 * dcp * e_t
+        bt_z += w2 * dcp * e_z
+        e_n = k_rot * us
+        fr += w2 * e_n
+        ar += w2 * r * e_n
+        br += SW[2, j] * dcp * e_n
+    f_am1 = f_am2 = 0.0
+    if C[I_SW_AM] != 0.0:
+        k = -0.25 * math.pi * rho
+        f_am1 = k * (ddphi * cv - dphi * dvphi * sv) * C[I_K_ROT]
+        f_am2 = k * (0.5 - x0) * ddvphi * C[I_K_AM2]
+    fn = fr + f_am1 + f_am2
+    rn = ar + C[I_R_ROT] * f_am1 + C[I_R_AM2] * f_am2
+    dn = br + (0.5 - x0) * (C[I_C_ROT] * f_am1 + C[I_C_AM2] * f_am2)
+    f_t = ft_t + fn * cv
+    f_z = ft_z + fn * sv
+    a_t = at_t + rn * cv
+    a_z = at_z + rn * sv
+    b_t = bt_t + dn * cv
+    b_z = bt_z + dn * sv
+    g = sv * b_z + cv * b_t
+    Fx = f_t * cp
+    Fy = -side * f_t * sp
+    Fz = f_z
+    Tx = side * (a_z * cp - g * sp) + (hy * Fz - hz * Fy)
+    Ty = -(g * cp + a_z * sp) + (hz * Fx - hx * Fz)
+    Tz = -side * a_t + (hx * Fy - hy * Fx)
+    return Fx, Fy, Fz, Tx, Ty, Tz
