@@ -9,6 +9,7 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>mfi_msgs</exec_depend>
   <exec_depend>mfi_common</exec_depend>
   <exec_depend>mfi_sim</exec_depend>

@@ -27,6 +27,7 @@ setup(
         'console_scripts': [
             'excitation_node = mfi_control.excitation_node:main',
             'controller_node = mfi_control.controller_node:main',
+            'position_controller_node = mfi_control.position_controller_node:main',
         ],
     },
 )

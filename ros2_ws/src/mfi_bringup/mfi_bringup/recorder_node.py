@@ -75,6 +75,7 @@ EXIT_OVER_BUDGET = 5
 _STREAM_QOS = {
     topics.CLOCK: qos.CLOCK_QOS,
     topics.SETPOINT: qos.SETPOINT_QOS,
+    topics.POSITION_SETPOINT: qos.SETPOINT_QOS,
     topics.READY: qos.READY_QOS,
     topics.TRUTH_POSE: qos.VIEW_QOS,
     topics.TRUTH_TWIST: qos.VIEW_QOS,

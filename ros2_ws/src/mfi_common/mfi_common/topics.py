@@ -22,6 +22,8 @@ POSITION_SETPOINT = 'mfi/position_setpoint'  # mfi_msgs/PositionSetpoint -> posi
 MOCAP_POSE = 'mfi/mocap/pose'  # geometry_msgs/PoseStamped, mocap (or a real arena) -> controller
 MOCAP_TWIST = 'mfi/mocap/twist'  # geometry_msgs/TwistStamped, velocity estimate (fixed frame)
 MOCAP_WINGBEAT = 'mfi/mocap/wingbeat'  # mfi_msgs/MocapWingbeat, one wingbeat's samples (lockstep)
+#: mfi_msgs/AttitudeSetpoint, position controller -> recorder: the setpoint it gives its inner loop
+POSITION_ATTITUDE_SETPOINT = 'mfi/position_control/attitude_setpoint'
 RESET = 'mfi/plant/reset'  # mfi_msgs/srv/ResetPlant
 
 SENSOR_TOPICS = (OCELLI, COMPASS, HALTERES)
@@ -44,4 +46,5 @@ TOPIC_TYPES: Mapping[str, str] = {
     MOCAP_POSE: 'geometry_msgs/msg/PoseStamped',
     MOCAP_TWIST: 'geometry_msgs/msg/TwistStamped',
     MOCAP_WINGBEAT: 'mfi_msgs/msg/MocapWingbeat',
+    POSITION_ATTITUDE_SETPOINT: 'mfi_msgs/msg/AttitudeSetpoint',
 }

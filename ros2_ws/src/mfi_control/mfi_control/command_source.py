@@ -27,14 +27,16 @@ class CommandSource(Node):
     command for wingbeat `index` from the measurement y and the readings of wingbeat index-1,
     already in the admissible box (the controller law saturates, the excitation draws inside it;
     mfi_common.command validates here, it does not clip). Subclasses set `params`, their
-    parameter table (mfi_control.node_params), declared here as `self.p`."""
+    parameter table (mfi_control.node_params), declared here as `self.p`. A source that sets the
+    frequency per wingbeat itself (the position controller) has no `frequency_hz` parameter,
+    overrides `_on_measurement` and publishes through `publish_command`."""
 
     params: tuple[ParamSpec, ...] = COMMAND_SOURCE_PARAMS
 
     def __init__(self, name: str, **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         self.p = declare_all(self, self.params)
-        self.frequency_hz = self.p['frequency_hz']
+        self.frequency_hz = self.p.get('frequency_hz')
         self.pub = self.create_publisher(KinematicCommandMsg, topics.COMMAND, qos.WINGBEAT_QOS)
         self.sync = SensorSync(self, self._on_measurement)
         self.ready = ReadyReporter(self, [self.pub], self.sync.subscriptions)
@@ -46,7 +48,12 @@ class CommandSource(Node):
 
     def _on_measurement(self, index: int, end_ns: int, y: np.ndarray,
                         readings: Readings) -> None:
-        cmd = KinematicCommand(*self.command(index + 1, y, readings),
-                               frequency_hz=self.frequency_hz, index=index + 1)
-        self.pub.publish(conv.command_msg(cmd.index, cmd.params, cmd.frequency_hz, end_ns))
+        self.publish_command(index + 1, self.command(index + 1, y, readings), self.frequency_hz,
+                             end_ns)
+
+    def publish_command(self, index: int, params, frequency_hz: float, start_ns: int) -> None:
+        """Validate (mfi_common.command) and publish the command of wingbeat ``index``, which
+        starts at ``start_ns`` (the end of the wingbeat whose readings gave it)."""
+        cmd = KinematicCommand(*params, frequency_hz=frequency_hz, index=index)
+        self.pub.publish(conv.command_msg(cmd.index, cmd.params, cmd.frequency_hz, start_ns))
         self.sent += 1

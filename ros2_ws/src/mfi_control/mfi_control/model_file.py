@@ -12,6 +12,10 @@ File layout (keys in this order)::
     B: 6 rows of 3 floats
     provenance: {source: batch | bags, config: {...}, seed: int, bags: [...], ...}
     fit_statistics: {...}   # as produced by identification.FitResult.statistics()
+    translational: {...}    # optional (6-DOF): mfi_control.position_model.TranslationalModel
+
+A file without ``translational`` (every attitude-only model) loads as before, with
+``IdentifiedModel.translational`` None.
 
 :func:`load_model` validates shapes (6x6, 6x3), finiteness, the state/input names and order of
 docs/architecture.md, the period, and controllability of (A, B); each failure raises a
@@ -159,6 +163,8 @@ class IdentifiedModel:
         Where the model came from (config, seed, bag paths or 'batch').
     fit_statistics : dict
         JSON/YAML-safe fit report.
+    translational : TranslationalModel or None
+        The identified translational model (mfi_control.position_model), or None.
     """
 
     A: np.ndarray
@@ -166,6 +172,7 @@ class IdentifiedModel:
     wingbeat_period_s: float
     provenance: dict = field(default_factory=dict)
     fit_statistics: dict = field(default_factory=dict)
+    translational: Any = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, 'A', _matrix(self.A, 'A', (N_STATES, N_STATES)))
@@ -206,6 +213,8 @@ class IdentifiedModel:
             'B': self.B.tolist(),
             'provenance': _to_builtin(self.provenance),
             'fit_statistics': _to_builtin(self.fit_statistics),
+            **({} if self.translational is None
+               else {'translational': self.translational.to_dict()}),
         }
 
 
@@ -245,8 +254,17 @@ def model_from_dict(data: Any, source: str = '<dict>') -> IdentifiedModel:
     for key in ('A', 'B', 'wingbeat_period_s'):
         if key not in data:
             raise ModelFileError(f'{source}: missing key {key!r}')
+    translational = None
+    if data.get('translational') is not None:
+        from .position_model import TranslationalModel
+
+        try:
+            translational = TranslationalModel.from_dict(data['translational'])
+        except ModelFileError as exc:
+            raise ModelFileError(f'{source}: {exc}') from exc
     try:
         return IdentifiedModel(
+            translational=translational,
             A=data['A'],
             B=data['B'],
             wingbeat_period_s=data['wingbeat_period_s'],

@@ -11,6 +11,8 @@ from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_control.excitation import DISTRIBUTIONS, ExcitationConfig
 from mfi_control.lqr import DEFAULT_Q_DIAG, DEFAULT_R_DIAG, LARGE_ANGLE_MODES
 from mfi_control.model_file import N_INPUTS, N_STATES
+from mfi_control.position import OuterLoopConfig
+from mfi_control.trajectory import TRAJECTORY_KINDS, Trajectory
 
 #: Largest seed (31 bits, as the sensors').
 MAX_SEED = 2**31 - 1
@@ -54,4 +56,66 @@ CONTROLLER_PARAMS = (
     ParamSpec('large_angle', 'none', 'Large-angle option.', choices=LARGE_ANGLE_MODES),
     *(ParamSpec(f'setpoint.{axis}', 0.0, f'Initial {axis} setpoint [rad].', low=-math.pi,
                 high=math.pi) for axis in ('roll', 'pitch', 'yaw')),
+)
+
+#: The position controller's synchronisation: 'lockstep' waits for wingbeat k's MocapWingbeat
+#: bundle and its three readings; 'latest' acts on the readings with the latest poses (paced mode,
+#: or a real arena's pose topic).
+POSITION_SYNC_MODES = ('lockstep', 'latest')
+_OUT = OuterLoopConfig()
+_TRAJ = Trajectory()
+#: Largest reference offset accepted [m] (an arena is a few metres).
+MAX_REFERENCE_M = 100.0
+
+POSITION_CONTROLLER_PARAMS = (
+    ParamSpec('model_file', '', 'Model YAML with the attitude model at the hover frequency and '
+              'the translational model ("" = the shipped hover model).'),
+    ParamSpec('q_diag', list(DEFAULT_Q_DIAG), 'Inner attitude LQR state weights (diagonal of Q).',
+              low=0.0, high=1e9, length=N_STATES),
+    ParamSpec('r_diag', list(DEFAULT_R_DIAG), 'Inner attitude LQR input weights, > 0.',
+              low=1e-12, high=1e9, length=N_INPUTS),
+    ParamSpec('outer.q_horizontal', list(_OUT.q_horizontal),
+              'Outer LQR weights (integral, position, velocity) of x and y.', low=0.0, high=1e12,
+              length=3),
+    ParamSpec('outer.q_vertical', list(_OUT.q_vertical),
+              'Outer LQR weights (integral, position, velocity) of z.', low=0.0, high=1e12,
+              length=3),
+    ParamSpec('outer.r', list(_OUT.r), 'Outer LQR weights on (roll_sp, pitch_sp [rad], df [Hz]).',
+              low=1e-12, high=1e12, length=3),
+    ParamSpec('max_tilt_rad', _OUT.max_tilt_rad, 'Largest tilt setpoint [rad].', low=0.01,
+              high=1.0),
+    ParamSpec('frequency_min_hz', _OUT.frequency_range_hz[0], 'Lowest lift frequency [Hz].',
+              low=1.0, high=1000.0),
+    ParamSpec('frequency_max_hz', _OUT.frequency_range_hz[1], 'Highest lift frequency [Hz].',
+              low=1.0, high=1000.0),
+    ParamSpec('attitude_frequency_rtol', _OUT.attitude_frequency_rtol,
+              'Allowed relative gap between the attitude model and the hover frequency.',
+              low=0.0, high=1.0),
+    ParamSpec('sync', 'lockstep', 'Wait for each wingbeat\'s mocap bundle, or use the latest '
+              'poses.', choices=POSITION_SYNC_MODES),
+    ParamSpec('filter.position_noise_m', 1e-4, 'Mocap position noise the filter assumes [m].',
+              low=1e-9, high=1.0),
+    ParamSpec('filter.accel_noise_m_s2', 0.3, 'Model acceleration error the filter assumes '
+              '[m/s^2].', low=1e-6, high=100.0),
+    ParamSpec('trajectory.kind', _TRAJ.kind, 'Reference: point, step or circle.',
+              choices=TRAJECTORY_KINDS),
+    ParamSpec('trajectory.position', list(_TRAJ.position_m), 'Hold / start point [m, fixed '
+              'frame].', low=-MAX_REFERENCE_M, high=MAX_REFERENCE_M, length=3),
+    ParamSpec('trajectory.yaw', 0.0, 'Heading [rad].', low=-math.pi, high=math.pi),
+    ParamSpec('trajectory.step', list(_TRAJ.step_m), 'Step: offset [m, fixed frame].',
+              low=-MAX_REFERENCE_M, high=MAX_REFERENCE_M, length=3),
+    ParamSpec('trajectory.start_s', _TRAJ.start_s, 'Step / circle start [s, sim time].',
+              low=0.0, high=1e6),
+    ParamSpec('trajectory.radius_m', _TRAJ.radius_m, 'Circle radius [m].', low=1e-4,
+              high=MAX_REFERENCE_M),
+    ParamSpec('trajectory.speed_m_s', _TRAJ.speed_m_s, 'Circle speed [m/s].', low=-10.0,
+              high=10.0),
+    ParamSpec('trajectory.ramp_s', _TRAJ.ramp_s, 'Circle speed ramp [s].', low=0.0, high=1e3),
+    ParamSpec('dither.frequency_hz', 0.0, 'Identification dither: frequency amplitude [Hz].',
+              low=0.0, high=20.0),
+    ParamSpec('dither.tilt_rad', 0.0, 'Identification dither: tilt amplitude [rad].', low=0.0,
+              high=0.3),
+    ParamSpec('dither.hold_wingbeats', 10, 'Identification dither: wingbeats per draw.', low=1,
+              high=100_000),
+    ParamSpec('seed', 0, 'Seed of the dither.', low=0, high=MAX_SEED),
 )

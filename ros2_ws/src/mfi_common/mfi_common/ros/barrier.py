@@ -78,6 +78,11 @@ class ReadyReporter:
         self._checked_ns = 0
         self._timer = node.create_timer(CHECK_PERIOD_S, self._check, clock=self._clock)
 
+    def watch(self, publishers: Iterable = (), subscriptions: Iterable = ()) -> None:
+        """Also wait for these endpoints (created after the reporter, by a subclass)."""
+        self._pubs.extend(publishers)
+        self._subs.extend(subscriptions)
+
     def _check(self) -> None:
         now_ns = self._clock.now().nanoseconds
         if self.ready and now_ns - self._checked_ns < READY_RECHECK_PERIOD_S * 1e9:

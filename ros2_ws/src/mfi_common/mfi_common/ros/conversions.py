@@ -256,3 +256,40 @@ def measurement_from_msgs(ocelli: OcelliReading, compass: CompassReading,
         _finite('sensor readings', y)
         raise MessageError('sensor readings overflow to a non-finite sum')
     return y
+
+
+# --- position control -------------------------------------------------------------------------
+
+def position_setpoint_from_msg(msg) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """(position [m], velocity [m/s], acceleration [m/s^2], yaw [rad]) of a PositionSetpoint
+    (fixed frame), validated finite (MessageError otherwise)."""
+    p, v, a = msg.position, msg.velocity, msg.acceleration
+    vals = [np.array([p.x, p.y, p.z]), np.array([v.x, v.y, v.z]), np.array([a.x, a.y, a.z])]
+    _finite('PositionSetpoint', np.concatenate([*vals, [msg.yaw]]))
+    return vals[0], vals[1], vals[2], float(msg.yaw)
+
+
+def position_setpoint_msg(t_ns: int, position, velocity=(0.0, 0.0, 0.0),
+                          acceleration=(0.0, 0.0, 0.0), yaw: float = 0.0):
+    """A PositionSetpoint holding from sim time t_ns (fixed frame)."""
+    from mfi_msgs.msg import PositionSetpoint
+
+    msg = PositionSetpoint()
+    msg.header.stamp = time_msg(t_ns)
+    msg.header.frame_id = FIXED_FRAME
+    for field, values in ((msg.position, position), (msg.velocity, velocity),
+                          (msg.acceleration, acceleration)):
+        field.x, field.y, field.z = (float(x) for x in values)
+    msg.yaw = float(yaw)
+    return msg
+
+
+def attitude_setpoint_msg(t_ns: int, roll: float, pitch: float, yaw: float):
+    """An AttitudeSetpoint (zero rate) holding from sim time t_ns."""
+    from mfi_msgs.msg import AttitudeSetpoint
+
+    msg = AttitudeSetpoint()
+    msg.header.stamp = time_msg(t_ns)
+    msg.header.frame_id = FIXED_FRAME
+    msg.roll, msg.pitch, msg.yaw = float(roll), float(pitch), float(yaw)
+    return msg

@@ -1,0 +1,385 @@
+"""Cascaded position control (ROS-free): an outer LQR per axis on the identified translational
+model gives a desired acceleration, mapped to the lift input (wingbeat frequency) and roll/pitch
+setpoints for the attitude LQR (mfi_control.lqr, the paper's Q and R), yaw held.
+
+Law, once per wingbeat k (mocap and sensors of wingbeat k in, command of wingbeat k + 1 out):
+
+    e = [integral of (p - p_ref), p - p_ref, v - v_ref]             per axis, fixed frame
+    a_des = a_ref - K_axis e                                         (outer LQR, per axis)
+    a_h = Rz(-yaw) a_des                                             (heading frame)
+    [roll_sp, pitch_sp] = G^-1 (a_h,xy - c_xy(f0) - D_xy v_h)        (identified tilt map G)
+    lift: L = (a_h,z + g - D_z v_h) / (cos roll_sp cos pitch_sp)
+    f = f0 + (L - g) / b                                              (identified lift slope b)
+    u = attitude LQR (y, [roll_sp, pitch_sp, yaw_ref, 0, 0, 0]),  frequency f
+
+with the tilt setpoint clipped to ``max_tilt_rad`` (keeping its direction) and f to the usable
+frequency range; an axis whose demand is clipped stops integrating (anti-windup).
+
+The outer design per axis: x = [i, p, v], x(k+1) = [[1, T, 0], [0, 1, T], [0, 0, 1 + d T]] x +
+[0, T^2/2, T] a, T = 1/f0, d the identified drag of the axis, K = dlqr(Q, R)
+(:func:`design_outer`). :func:`cascade_matrix` closes it around the attitude loop (A - B K_att of
+the identified attitude model) for the stability check of the whole cascade.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mfi_common.rotation import wrap_angle
+
+from .errors import ControlConfigError, ControllerInputError, SetpointError
+from .lqr import LqrController, design_lqr
+from .position_model import GRAVITY_M_S2, TranslationalModel, heading_frame
+from .trajectory import Reference, Trajectory
+
+__all__ = [
+    'DEFAULT_FREQUENCY_RANGE_HZ',
+    'DEFAULT_MAX_TILT_RAD',
+    'DEFAULT_Q_HORIZONTAL',
+    'DEFAULT_Q_VERTICAL',
+    'DEFAULT_R_OUTER',
+    'Dither',
+    'OuterLoopConfig',
+    'PositionCommand',
+    'PositionController',
+    'PositionFilter',
+    'cascade_model',
+    'design_cascade',
+]
+
+#: Outer-loop weights on (integral [m s], position [m], velocity [m/s]) per axis and on the
+#: acceleration demand (R = 1 [s^4/m^2]). Chosen on the batch closed loop (docs/control.md):
+#: outer poles well inside the inner attitude loop's (roll/pitch settle in ~15 wingbeats), so the
+#: attitude lag costs little phase.
+DEFAULT_Q_HORIZONTAL = (200.0, 400.0, 20.0)
+DEFAULT_Q_VERTICAL = (400.0, 800.0, 20.0)
+DEFAULT_R_OUTER = (1.0, 1.0, 1e-4)
+#: Largest tilt setpoint [rad] (12 deg): inside the attitude model's near-hover range (the
+#: identification gate is 20 deg) and 2.1 m/s^2 of horizontal acceleration.
+DEFAULT_MAX_TILT_RAD = float(np.radians(12.0))
+#: Usable lift range [Hz]: physics_notes "Toward 6-DOF": the worst Eq. 11 corner input stays
+#: below 10 uNm from below 110 Hz to about 155 Hz (7.3 uNm at hover, 124 Hz).
+DEFAULT_FREQUENCY_RANGE_HZ = (110.0, 150.0)
+#: Relative mismatch allowed between the attitude model's frequency and the hover frequency
+#: (the torque authority scales about with f^2: 2% is 4% of B).
+DEFAULT_ATTITUDE_FREQUENCY_RTOL = 0.02
+_AXES = 3
+
+
+def cascade_model(model: TranslationalModel, A_att: np.ndarray, B_att: np.ndarray,
+                  K_att: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(M, N): the linearised cascade at hover (heading frame, one step = one wingbeat at the
+    hover frequency), x(k+1) = M x(k) + N w(k).
+
+    State x = [i (3), p (3), v (3), x_att (6)]: the integral of the position [m s], position [m],
+    velocity [m/s] and the attitude state [rad, rad/s] of Eq. 12; input w = [roll_sp, pitch_sp,
+    df]: the attitude LQR's setpoint [rad] and the frequency offset from hover [Hz]. The attitude
+    loop is closed (u = -K_att (x_att - [roll_sp, pitch_sp, 0, 0, 0, 0])); the acceleration of a
+    wingbeat is the identified C phi at the wingbeat's attitude and velocity.
+    """
+    T = 1.0 / model.hover_frequency_hz
+    C = model.coefficients
+    n = 15
+    M, N = np.zeros((n, n)), np.zeros((n, 3))
+    eye = np.eye(3)
+    M[0:3, 0:3], M[0:3, 3:6] = eye, T * eye
+    M[3:6, 3:6], M[3:6, 6:9] = eye, T * eye
+    M[6:9, 6:9] = eye + T * model.drag_per_s
+    M[6:9, 9:11] = T * C[:, 2:4]          # roll, pitch columns of the acceleration map
+    N[8, 2] = T * model.lift_slope_m_s2_per_hz
+    Acl = A_att - B_att @ K_att
+    M[9:, 9:] = Acl
+    E = np.zeros((6, 3))
+    E[0, 0] = E[1, 1] = 1.0
+    N[9:] = B_att @ K_att @ E
+    return M, N
+
+
+def design_cascade(model: TranslationalModel, A_att: np.ndarray, B_att: np.ndarray,
+                   K_att: np.ndarray, q_horizontal: Sequence[float] = DEFAULT_Q_HORIZONTAL,
+                   q_vertical: Sequence[float] = DEFAULT_Q_VERTICAL,
+                   r: Sequence[float] = DEFAULT_R_OUTER):
+    """The outer LQR on :func:`cascade_model`: weights (integral, position, velocity) per axis and
+    ``r`` on (roll_sp, pitch_sp, df); the attitude states unweighted (the inner loop's job).
+    Returns the :class:`~mfi_control.lqr.LqrDesign` (K: 3 x 15, poles of the whole cascade)."""
+    M, N = cascade_model(model, A_att, B_att, K_att)
+    q = np.zeros(15)
+    for ax in range(_AXES):
+        w = np.asarray(q_vertical if ax == 2 else q_horizontal, dtype=float)
+        q[[ax, 3 + ax, 6 + ax]] = w
+    return design_lqr(M, N, q, np.asarray(r, dtype=float))
+
+
+@dataclass(frozen=True)
+class Dither:
+    """Seeded excitation for the translational identification, added to the cascade's outputs:
+    a frequency offset uniform in +-``frequency_hz`` [Hz] and roll/pitch setpoint offsets uniform
+    in +-``tilt_rad`` [rad], each drawn anew every ``hold_wingbeats`` wingbeats (independent of
+    the noise, so the closed loop does not bias the least squares). All zero: no dither."""
+
+    frequency_hz: float = 0.0
+    tilt_rad: float = 0.0
+    hold_wingbeats: int = 10
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not (self.frequency_hz >= 0 and self.tilt_rad >= 0 and self.hold_wingbeats >= 1):
+            raise ControlConfigError(f'dither: amplitudes >= 0 and hold >= 1 needed, found {self}')
+
+    def offsets(self, n_wingbeats: int) -> np.ndarray:
+        """(n, 3) (df [Hz], droll, dpitch [rad]) of wingbeats 0 .. n-1 (pure in the seed)."""
+        rng = np.random.default_rng(self.seed)
+        n_holds = -(-int(n_wingbeats) // self.hold_wingbeats)
+        draws = rng.uniform(-1.0, 1.0, (n_holds, 3)) * [self.frequency_hz, self.tilt_rad,
+                                                        self.tilt_rad]
+        return np.repeat(draws, self.hold_wingbeats, axis=0)[:n_wingbeats]
+
+    @property
+    def active(self) -> bool:
+        return self.frequency_hz > 0 or self.tilt_rad > 0
+
+
+#: Dither offsets precomputed per block (a flight longer than this draws the next block).
+_DITHER_BLOCK = 100_000
+
+
+@dataclass(frozen=True)
+class OuterLoopConfig:
+    """Options of :class:`PositionController` (see the module docstring)."""
+
+    q_horizontal: tuple[float, float, float] = DEFAULT_Q_HORIZONTAL
+    q_vertical: tuple[float, float, float] = DEFAULT_Q_VERTICAL
+    r: tuple[float, float, float] = DEFAULT_R_OUTER
+    max_tilt_rad: float = DEFAULT_MAX_TILT_RAD
+    frequency_range_hz: tuple[float, float] = DEFAULT_FREQUENCY_RANGE_HZ
+    gravity_m_s2: float = GRAVITY_M_S2
+    attitude_frequency_rtol: float = DEFAULT_ATTITUDE_FREQUENCY_RTOL
+    dither: Dither = field(default_factory=Dither)
+
+    def __post_init__(self) -> None:
+        lo, hi = self.frequency_range_hz
+        if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+            raise ControlConfigError(f'frequency_range_hz: need 0 < low < high, found '
+                                     f'{self.frequency_range_hz!r}')
+        if not (0.0 < self.max_tilt_rad < np.pi / 2):
+            raise ControlConfigError(f'max_tilt_rad: must be in (0, pi/2), found '
+                                     f'{self.max_tilt_rad!r}')
+        r = np.asarray(self.r, dtype=float)
+        if r.shape != (3,) or not (np.all(np.isfinite(r)) and np.all(r > 0)):
+            raise ControlConfigError(f'r: expected 3 weights > 0 (roll_sp, pitch_sp, df), found '
+                                     f'{self.r!r}')
+
+
+class PositionFilter:
+    """Kalman filter of the CoM position and velocity from the motion-capture samples, driven by
+    the identified acceleration (the same three axes, each [p, v], one shared covariance).
+
+    The state lives at the time of the last fused sample (the mocap latency keeps it behind the
+    wingbeat's end); :meth:`predict` carries a copy to the control time. Between samples the
+    acceleration is the model's at the last measured attitude and frequency
+    (:meth:`set_acceleration`), with a white acceleration error of ``accel_noise_m_s2`` rms
+    (model error, the attitude sensors' noise); each sample updates with ``position_noise_m``
+    rms. A non-finite or out-of-order sample is rejected and counted.
+    """
+
+    def __init__(self, position_noise_m: float = 1e-4, accel_noise_m_s2: float = 0.3) -> None:
+        for key, v in (('position_noise_m', position_noise_m),
+                       ('accel_noise_m_s2', accel_noise_m_s2)):
+            if not (np.isfinite(v) and v > 0):
+                raise ControlConfigError(f'{key}: must be > 0, found {v!r}')
+        self.r = float(position_noise_m) ** 2
+        self.q = float(accel_noise_m_s2) ** 2
+        self.x = np.zeros((2, 3))          # rows p, v; columns x, y, z
+        self.P = np.diag([1.0, 1.0])       # until the first sample: uninformative
+        self.t_s: float | None = None
+        self.acceleration = np.zeros(3)
+        self.rejected = 0
+        self.fused = 0
+
+    @property
+    def valid(self) -> bool:
+        return self.t_s is not None
+
+    def reset(self, position_m, velocity_m_s, t_s: float, sigma_m: float = 1e-3) -> None:
+        """Start from a known state (the first sample, or a known initial state)."""
+        self.x = np.stack([np.asarray(position_m, float), np.asarray(velocity_m_s, float)])
+        self.P = np.diag([sigma_m ** 2, (sigma_m / 1e-2) ** 2])
+        self.t_s = float(t_s)
+
+    def set_acceleration(self, a_m_s2) -> None:
+        a = np.asarray(a_m_s2, float).reshape(3)
+        if np.all(np.isfinite(a)):
+            self.acceleration = a
+
+    def _propagate(self, x, P, dt: float):
+        F = np.array([[1.0, dt], [0.0, 1.0]])
+        g = np.array([0.5 * dt * dt, dt])
+        x = F @ x + np.outer(g, self.acceleration)
+        P = F @ P @ F.T + self.q * np.outer(g, g)
+        return x, P
+
+    def add(self, times_s, positions_m) -> None:
+        """Fuse samples (m,) [s] and (m, 3) [m, fixed frame], in time order."""
+        t = np.asarray(times_s, dtype=float).reshape(-1)
+        p = np.asarray(positions_m, dtype=float).reshape(-1, 3)
+        if p.shape[0] != t.shape[0]:
+            raise ControllerInputError(f'mocap: {t.shape[0]} times but {p.shape[0]} positions')
+        for ti, zi in zip(t, p, strict=True):
+            if not (np.isfinite(ti) and np.all(np.isfinite(zi))) or (
+                    self.t_s is not None and ti <= self.t_s):
+                self.rejected += 1
+                continue
+            if self.t_s is None:
+                self.reset(zi, np.zeros(3), ti, np.sqrt(self.r))
+                self.fused += 1
+                continue
+            x, P = self._propagate(self.x, self.P, ti - self.t_s)
+            S = P[0, 0] + self.r
+            k = P[:, 0] / S
+            self.x = x + np.outer(k, zi - x[0])
+            self.P = P - np.outer(k, P[0])
+            self.t_s = float(ti)
+            self.fused += 1
+
+    def predict(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(position [m], velocity [m/s]) at ``t_s`` (>= the last sample's time); the state
+        itself stays at the last sample. ControllerInputError before the first sample."""
+        if self.t_s is None:
+            raise ControllerInputError('mocap: no sample yet')
+        x, _ = self._propagate(self.x, self.P, max(0.0, t_s - self.t_s))
+        return x[0].copy(), x[1].copy()
+
+
+@dataclass(frozen=True)
+class PositionCommand:
+    """Output of one :meth:`PositionController.step`."""
+
+    inputs: np.ndarray            # (gamma, alpha_l, alpha_r) [-]
+    frequency_hz: float           # lift input [Hz]
+    attitude_setpoint_rad: np.ndarray  # (roll, pitch, yaw) given to the attitude LQR [rad]
+    acceleration_m_s2: np.ndarray  # a_des [m/s^2, fixed frame]
+    reference: Reference
+
+
+class PositionController:
+    """The cascade of the module docstring.
+
+    Parameters
+    ----------
+    model : the identified translational model
+    attitude_model : the identified attitude model (A, B of Eq. 12) the inner LQR was designed on
+    attitude : the attitude LQR (its ``config.frequency_hz`` = the attitude model's frequency,
+        near ``model``'s hover frequency)
+    trajectory : the reference (replaceable: :meth:`set_trajectory`, :meth:`set_reference`)
+    config : OuterLoopConfig
+    """
+
+    def __init__(self, model: TranslationalModel, attitude_model, attitude: LqrController,
+                 trajectory: Trajectory | None = None, config: OuterLoopConfig | None = None
+                 ) -> None:
+        self.model = model
+        self.attitude = attitude
+        self.config = config or OuterLoopConfig()
+        f0 = model.hover_frequency_hz
+        lo, hi = self.config.frequency_range_hz
+        if not lo < f0 < hi:
+            raise ControlConfigError(f'hover frequency {f0:.2f} Hz of the translational model '
+                                     f'outside the usable range [{lo}, {hi}] Hz')
+        f_att = 1.0 / attitude_model.wingbeat_period_s
+        if abs(f_att - f0) > self.config.attitude_frequency_rtol * f0:
+            raise ControlConfigError(
+                f'attitude model identified at {f_att:.2f} Hz, hover at {f0:.2f} Hz: more than '
+                f'{100 * self.config.attitude_frequency_rtol:g}% apart (identify the attitude '
+                'model at the hover frequency, or raise attitude_frequency_rtol)')
+        self.design = design_cascade(model, attitude_model.A, attitude_model.B, attitude.K,
+                                     self.config.q_horizontal, self.config.q_vertical,
+                                     self.config.r)
+        self.K = self.design.K
+        self.trajectory = trajectory or Trajectory()
+        self._override: Reference | None = None
+        self.integral = np.zeros(_AXES)
+        self.last_frequency_hz = f0
+        self.steps = 0
+        self._dither = (self.config.dither.offsets(_DITHER_BLOCK) if self.config.dither.active
+                        else None)
+
+    def set_trajectory(self, trajectory: Trajectory) -> None:
+        self.trajectory, self._override = trajectory, None
+
+    def set_reference(self, position_m, velocity_m_s, acceleration_m_s2, yaw_rad: float) -> None:
+        """Hold this reference (a setpoint message) instead of the trajectory; SetpointError on
+        non-finite values (the last valid one is kept)."""
+        vals = [np.asarray(v, float).reshape(3) for v in (position_m, velocity_m_s,
+                                                          acceleration_m_s2)]
+        if not (all(np.all(np.isfinite(v)) for v in vals) and np.isfinite(yaw_rad)):
+            raise SetpointError('position setpoint: non-finite entries')
+        self._override = Reference(*vals, float(yaw_rad))
+
+    def reference(self, t_s: float) -> Reference:
+        return self._override if self._override is not None else self.trajectory.at(t_s)
+
+    def acceleration(self, attitude_rad: Sequence[float], frequency_hz: float,
+                     velocity_m_s: np.ndarray) -> np.ndarray:
+        """The model's acceleration [m/s^2, fixed frame] at this attitude (roll, pitch, yaw),
+        frequency and velocity (the filter's prediction input)."""
+        roll, pitch, yaw = (float(a) for a in attitude_rad[:3])
+        v_h = heading_frame(velocity_m_s, yaw)
+        a_h = self.model.coefficients @ np.array([1.0, frequency_hz, roll, pitch, *v_h])
+        return heading_frame(a_h, -yaw)
+
+    def step(self, t_s: float, y: Sequence[float], position_m: np.ndarray,
+             velocity_m_s: np.ndarray, period_s: float,
+             ocelli_intensity: Sequence[float] | None = None) -> PositionCommand:
+        """One wingbeat: the state at sim time ``t_s`` (the end of the wingbeat just flown, of
+        length ``period_s``), the attitude measurement y (6,), the CoM estimate."""
+        p = np.asarray(position_m, float).reshape(3)
+        v = np.asarray(velocity_m_s, float).reshape(3)
+        y = np.asarray(y, float).reshape(6)
+        if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v)) and np.all(np.isfinite(y))
+                and period_s > 0):
+            raise ControllerInputError('position controller: non-finite estimate or reading')
+        ref = self.reference(t_s)
+        cfg, m = self.config, self.model
+        C, D, b = m.coefficients, m.drag_per_s, m.lift_slope_m_s2_per_hz
+        yaw = float(ref.yaw_rad)
+        integral = self.integral + (p - ref.position_m) * period_s
+        # Feed-forward: the attitude and lift offset that give the reference acceleration.
+        a_ref = heading_frame(ref.acceleration_m_s2, yaw)
+        v_ref = heading_frame(ref.velocity_m_s, yaw)
+        tilt_ff = np.linalg.solve(m.tilt_gain, a_ref[:2] - m.horizontal_offset_m_s2(
+            m.hover_frequency_hz) - D[:2] @ v_ref)
+        df_ff = (a_ref[2] - D[2] @ v_ref - C[2, 2:4] @ tilt_ff) / b
+        x_ref_att = np.array([tilt_ff[0], tilt_ff[1], yaw, 0.0, 0.0, 0.0])
+        e_att = y - x_ref_att
+        e_att[2] = wrap_angle(e_att[2])
+        e = np.concatenate([heading_frame(integral, yaw),
+                            heading_frame(p - ref.position_m, yaw),
+                            heading_frame(v - ref.velocity_m_s, yaw), e_att])
+        w = np.array([*tilt_ff, df_ff]) - self.K @ e
+        tilt = w[:2]
+        size = float(np.hypot(*tilt))
+        clipped_xy = size > cfg.max_tilt_rad
+        if clipped_xy:
+            tilt = tilt * (cfg.max_tilt_rad / size)
+        g = cfg.gravity_m_s2
+        lift = (g + b * w[2]) / (np.cos(tilt[0]) * np.cos(tilt[1]))  # lift along body z
+        f = m.hover_frequency_hz + (lift - g) / b
+        lo, hi = cfg.frequency_range_hz
+        clipped_z = not lo <= f <= hi
+        f = float(np.clip(f, lo, hi))
+        keep = np.array([not clipped_xy, not clipped_xy, not clipped_z])
+        self.integral = np.where(keep, integral, self.integral)
+        sp = np.array([tilt[0], tilt[1], yaw])
+        if self._dither is not None:
+            d = self._dither[self.steps % _DITHER_BLOCK]
+            f = float(np.clip(f + d[0], lo, hi))
+            sp[:2] += d[1:]
+        self.steps += 1
+        u = self.attitude.step(y, [*sp, 0.0, 0.0, 0.0], ocelli_intensity=ocelli_intensity)
+        self.last_frequency_hz = f
+        a_cmd = heading_frame(np.array([*(m.tilt_gain @ sp[:2]), b * (f - m.hover_frequency_hz)]),
+                              -yaw)
+        return PositionCommand(u, f, sp, a_cmd, ref)
