@@ -39,9 +39,12 @@ __all__ = [
     'cut_record',
     'fly_batch',
     'plan_experiments',
+    'plant_config',
     'plan_segments',
 ]
 
+#: Plant modes of a plan (mfi_sim.params.DOF_MODES).
+DOF_MODES = ('attitude', '6dof')
 #: Records that fail the gates named in one error message; the rest are counted.
 _NAMED_REJECTIONS = 5
 _ANGLE_NAMES = ('roll', 'pitch', 'yaw')
@@ -120,6 +123,10 @@ class PlanConfig:
         2%, and the Euler kinematics' cross terms stay below a third of a rate.
     min_segment_wingbeats : int
         Gated records shorter than this are dropped (>= 2). Default 5.
+    dof : str
+        Plant mode flown by the batch path: 'attitude' (default, the paper's plant) or '6dof'
+        (free flight: the attitude model at the hover frequency, for the position controller).
+        The plant's thorax steady state and hover orbit are those of ``frequency_hz``.
     """
 
     n_experiments: int = 128
@@ -137,6 +144,7 @@ class PlanConfig:
     discard_wingbeats: int = 0
     max_angle_rad: float = 0.35
     min_segment_wingbeats: int = 5
+    dof: str = 'attitude'
 
     def __post_init__(self) -> None:
         for key, low in (('n_experiments', 1), ('n_wingbeats', 3), ('seed', 0),
@@ -154,6 +162,8 @@ class PlanConfig:
                 f'max_angle_rad: must be > 0 (inf: no gate), found {self.max_angle_rad!r}')
         if not (np.isfinite(self.frequency_hz) and self.frequency_hz > 0):
             raise ControlConfigError(f'frequency_hz: must be > 0, found {self.frequency_hz!r}')
+        if self.dof not in DOF_MODES:
+            raise ControlConfigError(f'dof: expected one of {DOF_MODES}, found {self.dof!r}')
 
     @property
     def period_s(self) -> float:
@@ -303,11 +313,24 @@ def plan_segments(
     return segments
 
 
+def plant_config(dof: str = 'attitude', frequency_hz: float = WINGBEAT_FREQUENCY_HZ) -> object:
+    """The default plant in ``dof`` mode with its thorax steady state (and so its hover orbit)
+    at ``frequency_hz``; the default PlantConfig() itself for the paper's plant at 150 Hz."""
+    from mfi_sim.params import FlightParams, PlantConfig
+
+    c = PlantConfig()
+    if dof == 'attitude' and frequency_hz == c.kinematics.nominal_frequency_hz:
+        return c
+    return replace(c, kinematics=replace(c.kinematics, nominal_frequency_hz=float(frequency_hz)),
+                   flight=FlightParams(dof=dof))
+
+
 def fly_batch(
     experiments: Sequence[ExperimentSpec],
     noiseless: bool = False,
     frequency_hz: float = WINGBEAT_FREQUENCY_HZ,
     progress: Callable[[int], None] | None = None,
+    dof: str = 'attitude',
 ) -> list[ExperimentRecord]:
     """Fly a plan in-process: one BatchPlant for all experiments, one SensorSuite per experiment.
 
@@ -324,10 +347,11 @@ def fly_batch(
     frequency_hz : float
     progress : callable (wingbeats done), optional
         Called after each wingbeat with 1.
+    dof : plant mode (:func:`plant_config`; '6dof' starts every experiment at the origin, at
+        rest)
     """
     from mfi_common.rotation import matrix_from_euler
     from mfi_sensors.suite import SensorSuite, SensorSuiteConfig
-    from mfi_sim.params import PlantConfig
     from mfi_sim.plant import BatchPlant
     from mfi_sim.trim import hover_rate_offset
 
@@ -341,16 +365,17 @@ def fly_batch(
     N = len(exps)
     R0 = np.stack([matrix_from_euler(*e.euler_rad) for e in exps])
     # Start on the hover orbit with the planned wingbeat-mean rate, as the plant node does.
-    w0 = np.array([e.omega_rad_s for e in exps], dtype=float) + hover_rate_offset()
+    config = plant_config(dof, frequency_hz)
+    w0 = np.array([e.omega_rad_s for e in exps], dtype=float) + hover_rate_offset(config)
     cmds = np.stack([e.commands(K + 1) for e in exps])  # (N, K + 1, 3)
-    n = PlantConfig().numerics.steps_per_wingbeat
+    n = config.numerics.steps_per_wingbeat
     suites = []
     for i, e in enumerate(exps):
         base = SensorSuiteConfig(seed=int(e.sensor_seed))
         suite = SensorSuite(base.noiseless() if noiseless else base)
         suite.measure(np.broadcast_to(R0[i], (n, 3, 3)), np.broadcast_to(w0[i], (n, 3)))  # hold
         suites.append(suite)
-    plant = BatchPlant(PlantConfig(), N)
+    plant = BatchPlant(config, N)
     plant.reset(R0, w0, thorax='steady')
     ys = np.empty((N, K, N_STATES))
     truth = np.empty((N, K, N_STATES))

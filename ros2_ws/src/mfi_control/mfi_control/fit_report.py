@@ -203,9 +203,10 @@ def campaign_batch(request: FitRequest, plan: PlanConfig | None = None,
     t0 = time.monotonic()
     with progress_bar(plan.n_wingbeats, 'batch wingbeats', progress) as bar:
         records = fly_batch(plan_experiments(plan), request.noiseless, plan.frequency_hz,
-                            bar.update)
+                            bar.update, plan.dof)
     timings = {'campaign_s': time.monotonic() - t0}
-    vrecs = fly_batch(held_out(plan, request), request.noiseless, plan.frequency_hz)
+    vrecs = fly_batch(held_out(plan, request), request.noiseless, plan.frequency_hz,
+                      dof=plan.dof)
     return fit_and_write(records, plan, vrecs, request, 'batch', timings=timings)
 
 
@@ -215,7 +216,8 @@ def validate_model(model_path: str | Path, request: FitRequest,
     campaign with ``plan`` would validate on (request: amplitude, count, noise)."""
     plan = plan or PlanConfig()
     model = load_model(model_path)
-    recs = fly_batch(held_out(plan, request), request.noiseless, plan.frequency_hz)
+    recs = fly_batch(held_out(plan, request), request.noiseless, plan.frequency_hz,
+                      dof=plan.dof)
     return validation_distribution(model.A, model.B, recs).as_dict()
 
 

@@ -101,7 +101,7 @@ class PositionControllerNode(CommandSource):
                                              self._on_bundle, qos.WINGBEAT_QOS)
         else:
             mocap = self.create_subscription(PoseStamped, topics.MOCAP_POSE, self._on_pose,
-                                             qos.WINGBEAT_QOS)
+                                             qos.MOCAP_LATEST_QOS)
         self.ready.watch([self.sp_pub], [mocap])
         self.create_subscription(PositionSetpoint, topics.POSITION_SETPOINT, self._on_setpoint,
                                  qos.SETPOINT_QOS)

@@ -83,8 +83,9 @@ class ReadyReporter:
         self._timer = node.create_timer(CHECK_PERIOD_S, self._check, clock=self._clock)
 
     def watch(self, publishers: Iterable = (), subscriptions: Iterable = ()) -> None:
-        """Also wait for these endpoints (created after the reporter, by a subclass)."""
-        self._pubs.extend(publishers)
+        """Also wait for these endpoints (created after the reporter, by a subclass); a
+        publisher as in the constructor (alone, or (publisher, minimum))."""
+        self._pubs.extend(p if isinstance(p, tuple) else (p, 1) for p in publishers)
         self._subs.extend(subscriptions)
 
     def _check(self) -> None:
