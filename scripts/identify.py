@@ -81,10 +81,6 @@ def parser() -> OneLineParser:
                        help='initial angle half-width')
         s.add_argument('--rate', type=float, default=d.initial.rate_amplitude_rad_s,
                        help='initial mean-rate half-width [rad/s]')
-        s.add_argument('--frequency', type=float, default=d.frequency_hz,
-                       help='wingbeat frequency [Hz] (the hover trim for the position controller)')
-        s.add_argument('--dof', default=d.dof, choices=['attitude', '6dof'],
-                       help='batch plant mode (6dof: free flight)')
         s.add_argument('--validation-amplitude', type=_floats3, default=VALIDATION_AMPLITUDE)
         s.add_argument('--validation-experiments', type=int, default=VALIDATION_EXPERIMENTS,
                        help="held-out validation experiments (seeds after the fit's)")
@@ -114,7 +110,7 @@ def plan_from(a) -> PlanConfig:
                                     hold_wingbeats=a.hold, seed=a.seed, basis=a.basis),
         initial=InitialConditionConfig(angle_amplitude_rad=float(np.radians(a.angle_deg)),
                                        rate_amplitude_rad_s=a.rate),
-        max_angle_rad=float(np.radians(a.max_angle_deg)), frequency_hz=a.frequency, dof=a.dof)
+        max_angle_rad=float(np.radians(a.max_angle_deg)))
 
 
 def main(argv: list[str] | None = None) -> int:

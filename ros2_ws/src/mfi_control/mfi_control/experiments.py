@@ -39,8 +39,8 @@ __all__ = [
     'cut_record',
     'fly_batch',
     'plan_experiments',
-    'plant_config',
     'plan_segments',
+    'plant_config',
 ]
 
 #: Plant modes of a plan (mfi_sim.params.DOF_MODES).

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mfi_common.command import saturate
 from mfi_common.rotation import wrap_angle
 
 from .errors import ControlConfigError, ControllerInputError, SetpointError
@@ -78,7 +79,7 @@ def cascade_model(model: TranslationalModel, A_att: np.ndarray, B_att: np.ndarra
     velocity [m/s] and the attitude state [rad, rad/s] of Eq. 12; input w = [roll_sp, pitch_sp,
     df]: the attitude LQR's setpoint [rad] and the frequency offset from hover [Hz]. The attitude
     loop is closed (u = -K_att (x_att - [roll_sp, pitch_sp, 0, 0, 0, 0])); the acceleration of a
-    wingbeat is the identified C phi at the wingbeat's attitude and velocity.
+    wingbeat is the identified C phi at the wingbeat's attitude, velocity and inputs.
     """
     T = 1.0 / model.hover_frequency_hz
     C = model.coefficients
@@ -95,6 +96,10 @@ def cascade_model(model: TranslationalModel, A_att: np.ndarray, B_att: np.ndarra
     E = np.zeros((6, 3))
     E[0, 0] = E[1, 1] = 1.0
     N[9:] = B_att @ K_att @ E
+    # The attitude loop's inputs du = -K_att (x_att - E w) also move the mean force.
+    Cu = model.input_gain
+    M[6:9, 9:] -= T * Cu @ K_att
+    N[6:9] += T * Cu @ K_att @ E
     return M, N
 
 
@@ -321,13 +326,29 @@ class PositionController:
     def reference(self, t_s: float) -> Reference:
         return self._override if self._override is not None else self.trajectory.at(t_s)
 
+    def _inputs(self, y, setpoint_rad: np.ndarray, ocelli_intensity) -> np.ndarray:
+        """The attitude LQR about the hover trim: clip(trim + LQR(y, setpoint)) to [-1, 1]."""
+        du = self.attitude.step(y, [*setpoint_rad, 0.0, 0.0, 0.0],
+                                ocelli_intensity=ocelli_intensity)
+        return saturate(np.asarray(self.model.trim_inputs) + du, self.attitude.config.input_limit)
+
+    def hold_level(self, t_s: float, y: Sequence[float],
+                   ocelli_intensity: Sequence[float] | None = None) -> PositionCommand:
+        """No position yet (before the first mocap sample): level at the reference yaw, hover
+        frequency."""
+        ref = self.reference(t_s)
+        sp = np.array([0.0, 0.0, ref.yaw_rad])
+        u = self._inputs(np.asarray(y, float), sp, ocelli_intensity)
+        return PositionCommand(u, self.model.hover_frequency_hz, sp, np.zeros(3), ref)
+
     def acceleration(self, attitude_rad: Sequence[float], frequency_hz: float,
-                     velocity_m_s: np.ndarray) -> np.ndarray:
+                     velocity_m_s: np.ndarray, inputs: Sequence[float]) -> np.ndarray:
         """The model's acceleration [m/s^2, fixed frame] at this attitude (roll, pitch, yaw),
-        frequency and velocity (the filter's prediction input)."""
+        frequency, velocity and kinematic inputs (the filter's prediction input)."""
         roll, pitch, yaw = (float(a) for a in attitude_rad[:3])
         v_h = heading_frame(velocity_m_s, yaw)
-        a_h = self.model.coefficients @ np.array([1.0, frequency_hz, roll, pitch, *v_h])
+        a_h = self.model.coefficients @ np.array([1.0, frequency_hz, roll, pitch, *v_h,
+                                                  *np.asarray(inputs, float)])
         return heading_frame(a_h, -yaw)
 
     def step(self, t_s: float, y: Sequence[float], position_m: np.ndarray,
@@ -378,7 +399,7 @@ class PositionController:
             f = float(np.clip(f + d[0], lo, hi))
             sp[:2] += d[1:]
         self.steps += 1
-        u = self.attitude.step(y, [*sp, 0.0, 0.0, 0.0], ocelli_intensity=ocelli_intensity)
+        u = self._inputs(y, sp, ocelli_intensity)
         self.last_frequency_hz = f
         a_cmd = heading_frame(np.array([*(m.tilt_gain @ sp[:2]), b * (f - m.hover_frequency_hz)]),
                               -yaw)

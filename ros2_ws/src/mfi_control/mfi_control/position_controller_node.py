@@ -173,15 +173,13 @@ class PositionControllerNode(CommandSource):
         flown = self._flown_hz.pop(index, self.hover_hz)
         t_s = end_ns / NS_PER_S
         if not self.filter.valid:  # no mocap yet: hold level at hover
-            u = self.controller.attitude.step(y, [0.0, 0.0, self.controller.reference(t_s)
-                                                  .yaw_rad, 0.0, 0.0, 0.0],
-                                              ocelli_intensity=intensity)
-            f, sp = self.hover_hz, (0.0, 0.0, self.controller.reference(t_s).yaw_rad)
+            cmd = self.controller.hold_level(t_s, y, intensity)
+            u, f, sp = cmd.inputs, cmd.frequency_hz, cmd.attitude_setpoint_rad
         else:
             pos, vel = self.filter.predict(t_s)
             cmd = self.controller.step(t_s, y, pos, vel, 1.0 / flown, ocelli_intensity=intensity)
             u, f, sp = cmd.inputs, cmd.frequency_hz, cmd.attitude_setpoint_rad
-            self.filter.set_acceleration(self.controller.acceleration(y[:3], f, vel))
+            self.filter.set_acceleration(self.controller.acceleration(y[:3], f, vel, u))
         self._flown_hz[index + 1] = f
         self.publish_command(index + 1, tuple(u), f, end_ns)
         self.sp_pub.publish(conv.attitude_setpoint_msg(end_ns, *sp))

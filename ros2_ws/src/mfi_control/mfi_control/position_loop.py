@@ -63,7 +63,7 @@ class PositionFlight:
         """The flights as translational identification data (attitude: sensors or truth)."""
         att = self.euler_rad if use_truth else self.y[..., :3]
         return [TranslationRecord(f'batch {i}', self.frequency_hz[i], att[i],
-                                  self.velocity_m_s[i], self.mean_velocity_m_s[i])
+                                  self.velocity_m_s[i], self.mean_velocity_m_s[i], self.u[i])
                 for i in range(self.t_end_s.shape[0])]
 
 
@@ -118,7 +118,7 @@ def fly_position(
                 velocity_m_s=np.zeros((N, 3)))
     suites = [SensorSuite(c) for c in sensor_configs]
     mocaps = [Mocap(c, sensor_generator(seed, 'mocap')) for c, seed in mocap_configs]
-    out = {k: np.empty((N, K) + s) for k, s in (
+    out = {k: np.empty((N, K, *s)) for k, s in (
         ('t_end_s', ()), ('frequency_hz', ()), ('position_m', (3,)), ('velocity_m_s', (3,)),
         ('mean_position_m', (3,)), ('mean_velocity_m_s', (3,)), ('euler_rad', (3,)),
         ('y', (6,)), ('u', (3,)), ('attitude_setpoint_rad', (3,)), ('reference_m', (3,)),
@@ -135,15 +135,14 @@ def fly_position(
         t = t_ns / NS_PER_S
         ctrl = controllers[i]
         if not flt.valid:
-            ref = ctrl.reference(t)
-            sp = np.array([0.0, 0.0, ref.yaw_rad])
-            u = ctrl.attitude.step(reading.y, [*sp, 0, 0, 0],
-                                   ocelli_intensity=reading.ocelli_receptors)
-            return u, ctrl.model.hover_frequency_hz, sp, ref.position_m, reading.y
+            cmd = ctrl.hold_level(t, reading.y, reading.ocelli_receptors)
+            return (cmd.inputs, cmd.frequency_hz, cmd.attitude_setpoint_rad,
+                    cmd.reference.position_m, reading.y)
         p_hat, v_hat = flt.predict(t)
         cmd = ctrl.step(t, reading.y, p_hat, v_hat, period_s,
                         ocelli_intensity=reading.ocelli_receptors)
-        flt.set_acceleration(ctrl.acceleration(reading.y[:3], cmd.frequency_hz, v_hat))
+        flt.set_acceleration(ctrl.acceleration(reading.y[:3], cmd.frequency_hz, v_hat,
+                                               cmd.inputs))
         return (cmd.inputs, cmd.frequency_hz, cmd.attitude_setpoint_rad,
                 cmd.reference.position_m, reading.y)
 
