@@ -207,7 +207,7 @@ def load_translation_bag(path: str | Path, use_truth_attitude: bool = False
     """A recorded position-controller flight as translational data: frequency from mfi/command,
     attitude from the sensors (or the truth), velocities from mfi/truth/state."""
     from .bag_dataset import BagDatasetError
-    from .maneuver_report import load_position_record
+    from .position_report import load_position_record
 
     try:
         rec = load_position_record(path)

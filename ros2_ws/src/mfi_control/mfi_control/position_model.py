@@ -16,9 +16,9 @@ slope (physics_notes.md "Toward 6-DOF": 17.93 uN/Hz / 100 mg = 0.179 m/s^2/Hz); 
 tilt map of R = Rz(yaw) Ry(pitch) Rx(roll) with lift on body +z is a_x = +g pitch,
 a_y = -g roll (body z in the heading frame is (sin pitch cos roll, -sin roll, cos pitch cos roll));
 the velocity columns are the flapping counter-force (drag). Leaving the input columns out
-biases the rest (the attitude loop's inputs correlate with the attitude): measured, docs/control.md.
-:func:`nominal_model` is that
-first-principles map (no drag), the prior the first identification campaign flies with.
+biases the rest (the attitude loop's inputs correlate with the attitude; docs/control.md).
+:func:`nominal_model` is that first-principles map (no drag), the prior the first
+identification campaign flies with.
 
 :func:`fit_translational` is ordinary least squares per output row, with the attitude
 identification's input checks (mfi_control.identification): finite data, enough samples per
