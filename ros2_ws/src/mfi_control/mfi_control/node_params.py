@@ -11,7 +11,7 @@ from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_control.excitation import DISTRIBUTIONS, ExcitationConfig
 from mfi_control.lqr import DEFAULT_Q_DIAG, DEFAULT_R_DIAG, LARGE_ANGLE_MODES
 from mfi_control.model_file import N_INPUTS, N_STATES
-from mfi_control.position import OuterLoopConfig
+from mfi_control.position import Dither, OuterLoopConfig
 from mfi_control.trajectory import TRAJECTORY_KINDS, Trajectory
 
 #: Largest seed (31 bits, as the sensors').
@@ -119,3 +119,22 @@ POSITION_CONTROLLER_PARAMS = (
               high=100_000),
     ParamSpec('seed', 0, 'Seed of the dither.', low=0, high=MAX_SEED),
 )
+
+
+def trajectory_from(p: dict) -> Trajectory:
+    """The Trajectory of the position controller's ``trajectory.*`` parameters."""
+    return Trajectory(kind=p['trajectory.kind'], position_m=tuple(p['trajectory.position']),
+                      yaw_rad=p['trajectory.yaw'], step_m=tuple(p['trajectory.step']),
+                      start_s=p['trajectory.start_s'], radius_m=p['trajectory.radius_m'],
+                      speed_m_s=p['trajectory.speed_m_s'], ramp_s=p['trajectory.ramp_s'])
+
+
+def outer_config_from(p: dict) -> OuterLoopConfig:
+    """The OuterLoopConfig of the position controller's parameters."""
+    return OuterLoopConfig(
+        q_horizontal=tuple(p['outer.q_horizontal']), q_vertical=tuple(p['outer.q_vertical']),
+        r=tuple(p['outer.r']), max_tilt_rad=p['max_tilt_rad'],
+        frequency_range_hz=(p['frequency_min_hz'], p['frequency_max_hz']),
+        attitude_frequency_rtol=p['attitude_frequency_rtol'],
+        dither=Dither(p['dither.frequency_hz'], p['dither.tilt_rad'], p['dither.hold_wingbeats'],
+                      p['seed']))

@@ -34,34 +34,14 @@ from mfi_control.controller_node import default_model_path
 from mfi_control.errors import MfiControlError
 from mfi_control.lqr import ControllerConfig, LqrController
 from mfi_control.model_file import load_model
-from mfi_control.node_params import POSITION_CONTROLLER_PARAMS
-from mfi_control.position import Dither, OuterLoopConfig, PositionController, PositionFilter
+from mfi_control.node_params import POSITION_CONTROLLER_PARAMS, outer_config_from, trajectory_from
+from mfi_control.position import PositionController, PositionFilter
 from mfi_control.position_model import nominal_model
 from mfi_control.sensor_sync import MAX_PENDING_WINGBEATS, Readings
-from mfi_control.trajectory import Trajectory
 from mfi_msgs.msg import AttitudeSetpoint, MocapWingbeat, PositionSetpoint
 
 #: The shipped model for position control (config/): attitude at hover + translational.
 HOVER_MODEL = 'hover_model.yaml'
-
-
-def trajectory_from(p: dict) -> Trajectory:
-    """The Trajectory of the node's ``trajectory.*`` parameters."""
-    return Trajectory(kind=p['trajectory.kind'], position_m=tuple(p['trajectory.position']),
-                      yaw_rad=p['trajectory.yaw'], step_m=tuple(p['trajectory.step']),
-                      start_s=p['trajectory.start_s'], radius_m=p['trajectory.radius_m'],
-                      speed_m_s=p['trajectory.speed_m_s'], ramp_s=p['trajectory.ramp_s'])
-
-
-def outer_config_from(p: dict) -> OuterLoopConfig:
-    """The OuterLoopConfig of the node's parameters."""
-    return OuterLoopConfig(
-        q_horizontal=tuple(p['outer.q_horizontal']), q_vertical=tuple(p['outer.q_vertical']),
-        r=tuple(p['outer.r']), max_tilt_rad=p['max_tilt_rad'],
-        frequency_range_hz=(p['frequency_min_hz'], p['frequency_max_hz']),
-        attitude_frequency_rtol=p['attitude_frequency_rtol'],
-        dither=Dither(p['dither.frequency_hz'], p['dither.tilt_rad'], p['dither.hold_wingbeats'],
-                      p['seed']))
 
 
 class PositionControllerNode(CommandSource):

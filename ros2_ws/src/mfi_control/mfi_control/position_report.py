@@ -27,7 +27,7 @@ from .position_metrics import disturbance_metrics, step_metrics_3d, tracking_met
 from .trajectory import Trajectory
 
 __all__ = ['PositionRecord', 'load_position_record', 'plot_position', 'position_metrics',
-           'report_position_run']
+           'record_from_flight', 'reference', 'report_position_run']
 
 _T = {k: '/' + v for k, v in (
     ('truth', topics.TRUTH), ('thorax', topics.THORAX), ('ocelli', topics.OCELLI),
@@ -110,6 +110,16 @@ def load_position_record(bag: str | Path) -> PositionRecord:
                           vec('mean_position'), vec('mean_velocity'),
                           np.array([m.mean_state[:3] for m in tr], dtype=float), y, cmd, sp,
                           thorax, setpoints)
+
+
+def record_from_flight(flight, i: int) -> PositionRecord:
+    """Insect i of a batch flight (mfi_control.position_loop.PositionFlight) as a record
+    (no thorax samples: its peaks are in the flight)."""
+    return PositionRecord(np.arange(flight.t_end_s.shape[1]), flight.t_end_s[i],
+                          flight.frequency_hz[i], flight.position_m[i], flight.velocity_m_s[i],
+                          flight.mean_position_m[i], flight.mean_velocity_m_s[i],
+                          flight.euler_rad[i], flight.y[i], flight.u[i],
+                          flight.attitude_setpoint_rad[i], np.empty((0, 0, 2, 2)), [])
 
 
 def reference(record: PositionRecord, trajectory: Trajectory) -> np.ndarray:

@@ -1,0 +1,165 @@
+"""Position scenarios (scenarios/hover_hold.yaml, altitude_step, lateral_step, circle, gust):
+the report of a graph run (scripts/fly.py) and the same scenario on the batch path over seeds
+(scripts/fly_position_batch.py), ROS-free.
+
+A scenario is a position scenario when one of its nodes is mfi_control's
+``position_controller_node``; its reference is that node's ``trajectory.*`` parameters
+(mfi_control.node_params.trajectory_from: the code the node runs), its disturbance time the
+plant's wind step (``flight.wind_step_time_s``), if any.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from mfi_control.node_params import POSITION_CONTROLLER_PARAMS, outer_config_from, trajectory_from
+
+from . import launcher
+
+__all__ = ['EXECUTABLE', 'controller_parameters', 'disturbance_time_s', 'fly_batch_scenario',
+           'headline', 'plant_parameters', 'position_node', 'report_graph_run']
+
+EXECUTABLE = 'position_controller_node'
+#: The plant's wind parameters (mfi_sim.node_params; FlightParams of mfi_sim.params).
+WIND_KEYS = ('flight.wind_m_s', 'flight.wind_step_m_s', 'flight.wind_step_time_s')
+
+
+def position_node(config: dict) -> str | None:
+    """Name of the scenario's position controller node (None: not a position scenario)."""
+    for name, node in (config.get('nodes') or {}).items():
+        if isinstance(node, dict) and node.get('executable') == EXECUTABLE:
+            return name
+    return None
+
+
+def controller_parameters(config: dict) -> dict:
+    """The position controller's parameters: its table's defaults, the scenario's values, the
+    run seed (as the launcher gives it)."""
+    name = position_node(config)
+    p = {s.name: s.default for s in POSITION_CONTROLLER_PARAMS}
+    p['seed'] = int((config.get('run') or {}).get('seed', 0))
+    p.update((config['nodes'][name].get('parameters') or {}) if name else {})
+    return p
+
+
+def plant_parameters(config: dict) -> dict:
+    """The plant node's parameters as the scenario gives them."""
+    for node in (config.get('nodes') or {}).values():
+        if isinstance(node, dict) and node.get('executable') == 'plant_node':
+            return dict(node.get('parameters') or {})
+    return {}
+
+
+def disturbance_time_s(config: dict) -> float | None:
+    """The plant's wind step time [s] when it has a nonzero, finite step (None otherwise)."""
+    p = plant_parameters(config)
+    t = p.get('flight.wind_step_time_s')
+    step = p.get('flight.wind_step_m_s') or (0.0, 0.0, 0.0)
+    if t is None or not math.isfinite(float(t)) or not any(float(v) for v in step):
+        return None
+    return float(t)
+
+
+def report_graph_run(config: dict, bag: Path, out_dir: Path, name: str,
+                     extra: dict | None = None) -> dict:
+    """metrics.json and the figure of a graph run of a position scenario."""
+    from mfi_control.position_report import report_position_run
+
+    params = controller_parameters(config)
+    return report_position_run(bag, out_dir, trajectory_from(params), name,
+                               disturbance_time_s(config), extra)
+
+
+def headline(metrics: dict) -> str:
+    """The figures that matter, against the issue's targets."""
+    pos = metrics['position']
+    lines = [f"position flight {metrics['name']} ({metrics['n_wingbeats']} wingbeats, "
+             f"{pos['trajectory']}): RMS 3-D error {pos['rms_error_m'] * 1e3:.2f} mm, peak "
+             f"{pos['max_error_m'] * 1e3:.2f} mm (after {pos['skip_s']:g} s)"]
+    step = pos.get('step')
+    if step:
+        lines.append(f"  step: settling (5%) {step['settling_time_wingbeats']} wingbeats, "
+                     f"overshoot {step['overshoot_percent']:.1f}%")
+    dist = pos.get('disturbance')
+    if dist:
+        lines.append(f"  gust: peak deviation {dist['peak_deviation_m'] * 1e3:.2f} mm, "
+                     f"recovery into {dist['band_m'] * 1e3:g} mm: "
+                     f"{dist['recovery_time_wingbeats']} wingbeats")
+    lim = metrics.get('thorax_limits')
+    if lim:
+        lines.append(f"  peak thorax input {lim['peak_thorax_input_uNm']:.2f} uNm (limit 10: "
+                     f"{'ok' if lim['within_limit'] else 'EXCEEDED'}); continuous: "
+                     f"{metrics['thorax_continuity']['continuous']}")
+    return '\n'.join(lines)
+
+
+def _plant_config(config: dict, frequency_hz: float):
+    from mfi_control.position_loop import six_dof_config
+
+    p = plant_parameters(config)
+    wind = {k.split('.', 1)[1]: (tuple(v) if isinstance(v, list) else float(v))
+            for k, v in p.items() if k in WIND_KEYS}
+    return six_dof_config(frequency_hz, **wind)
+
+
+def fly_batch_scenario(config: dict, seeds: Sequence[int], n_wingbeats: int | None = None,
+                       model_file: str | Path | None = None,
+                       progress: Callable[[int], None] | None = None) -> dict:
+    """The scenario on the batch position loop, one insect per seed (sensor and mocap noise
+    seeded as the graph's run.seed): per-seed position metrics and, per figure, the median and
+    range over the seeds."""
+    from mfi_control.lqr import ControllerConfig, LqrController
+    from mfi_control.model_file import load_model
+    from mfi_control.position import PositionController, PositionFilter
+    from mfi_control.position_identify import hover_trim
+    from mfi_control.position_loop import fly_position
+    from mfi_control.position_report import position_metrics, record_from_flight
+    from mfi_sensors.mocap import MocapConfig
+    from mfi_sensors.suite import SensorSuiteConfig
+
+    p = controller_parameters(config)
+    path = model_file or p['model_file'] or (Path(__file__).resolve().parents[2] / 'mfi_control'
+                                             / 'config' / 'hover_model.yaml')
+    model = load_model(path)
+    if model.translational is None:
+        raise launcher.LaunchError(f'{path}: no translational model (scripts/identify_position.py)')
+    traj, outer = trajectory_from(p), outer_config_from(p)
+    K = int(n_wingbeats or (config.get('run') or {}).get('num_wingbeats', 1500))
+    f_h, _ = hover_trim()
+    ctrls, filters = [], []
+    for _ in seeds:
+        att, _ = LqrController.from_model(model, np.diag(p['q_diag']), np.diag(p['r_diag']),
+                                          ControllerConfig(frequency_hz=1 / model.wingbeat_period_s))
+        ctrls.append(PositionController(model.translational, model, att, traj, outer))
+        filters.append(PositionFilter(p['filter.position_noise_m'], p['filter.accel_noise_m_s2']))
+    flight = fly_position(ctrls, filters, K, [SensorSuiteConfig(seed=int(s)) for s in seeds],
+                          [(MocapConfig(), int(s)) for s in seeds],
+                          [_plant_config(config, f_h)] * len(seeds), np.array(traj.position_m),
+                          progress=progress)
+    dist = disturbance_time_s(config)
+    per_seed = {}
+    for i, s in enumerate(seeds):
+        m = position_metrics(record_from_flight(flight, i), traj, dist)
+        m['peak_thorax_input_uNm'] = float(flight.peak_thorax_uNm[i].max())
+        per_seed[int(s)] = m
+    keys = [('rms_error_m',), ('max_error_m',), ('step', 'settling_time_wingbeats'),
+            ('step', 'overshoot_percent'), ('disturbance', 'peak_deviation_m'),
+            ('disturbance', 'recovery_time_wingbeats'), ('peak_thorax_input_uNm',)]
+    summary = {}
+    for key in keys:
+        vals = []
+        for m in per_seed.values():
+            v = m
+            for part in key:
+                v = v.get(part) if isinstance(v, dict) else None
+            vals.append(v)
+        if any(v is not None for v in vals):
+            finite = [float(v) for v in vals if v is not None]
+            summary['.'.join(key)] = {'median': float(np.median(finite)), 'min': min(finite),
+                                      'max': max(finite), 'missing': len(vals) - len(finite)}
+    return {'seeds': [int(s) for s in seeds], 'n_wingbeats': K, 'model_file': str(path),
+            'per_seed': per_seed, 'over_seeds': summary}

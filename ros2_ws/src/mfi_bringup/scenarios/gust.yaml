@@ -1,0 +1,25 @@
+# Gust (issue 10, item 5): hover at (0, 0, 0.3) m; at t = 1 s a 0.5 m/s horizontal wind step (from
+# the south: the air moves towards +x, north) stays on. Peak deviation after the step and the
+# recovery time into 5 mm, from the truth. 750 wingbeats (6.1 s). Plant in 6-DOF.
+run:
+  name: gust
+  num_wingbeats: 750
+  mode: lockstep
+  composition: separate
+  seed: 9
+record: {storage: mcap}
+nodes:
+  plant:
+    package: mfi_sim
+    executable: plant_node
+    parameters: {flight.dof: 6dof, frequency_hz: 122.72466193959667,
+                 initial.position: [0.0, 0.0, 0.3], flight.wind_step_m_s: [0.5, 0.0, 0.0],
+                 flight.wind_step_time_s: 1.0}
+  ocelli: {package: mfi_sensors, executable: ocelli_node}
+  compass: {package: mfi_sensors, executable: compass_node}
+  halteres: {package: mfi_sensors, executable: halteres_node}
+  mocap: {package: mfi_sensors, executable: mocap_node}
+  position_controller:
+    package: mfi_control
+    executable: position_controller_node
+    parameters: {trajectory.kind: point, trajectory.position: [0.0, 0.0, 0.3]}

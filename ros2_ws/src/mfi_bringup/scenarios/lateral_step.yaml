@@ -1,0 +1,24 @@
+# Lateral step (issue 10, item 5): hover at (0, 0, 0.3) m, then 10 cm sideways (+y, west) at
+# t = 0.5 s: settling into 5% of the step (5 mm) and overshoot, from the truth. 750 wingbeats (6.1 s).
+run:
+  name: lateral_step
+  num_wingbeats: 750
+  mode: lockstep
+  composition: separate
+  seed: 6
+record: {storage: mcap}
+nodes:
+  plant:
+    package: mfi_sim
+    executable: plant_node
+    parameters: {flight.dof: 6dof, frequency_hz: 122.72466193959667,
+                 initial.position: [0.0, 0.0, 0.3]}
+  ocelli: {package: mfi_sensors, executable: ocelli_node}
+  compass: {package: mfi_sensors, executable: compass_node}
+  halteres: {package: mfi_sensors, executable: halteres_node}
+  mocap: {package: mfi_sensors, executable: mocap_node}
+  position_controller:
+    package: mfi_control
+    executable: position_controller_node
+    parameters: {trajectory.kind: step, trajectory.position: [0.0, 0.0, 0.3],
+                 trajectory.step: [0.0, 0.1, 0.0], trajectory.start_s: 0.5}
