@@ -11,7 +11,8 @@ frequency about the hover trim (CoM held: mfi_control.position_identify), then d
 holds on the batch position loop for the translational least squares, validated on held-out
 flights. `fit` fits the translational model to recorded position-controller flights (bags of
 scenarios/identify_translation.yaml flown by scripts/fly.py) and adds it to the attitude model
-file given. The report (JSON, figures) goes to --report-dir (runs/identify_position). Needs `source scripts/env.sh`.
+file given. The report (JSON, figures) goes to --report-dir
+(runs/identify_position). Needs `source scripts/env.sh`.
 Exit status 0; 2 on bad input (one line names the problem).
 """
 

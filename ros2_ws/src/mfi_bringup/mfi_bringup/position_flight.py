@@ -126,14 +126,16 @@ def fly_batch_scenario(config: dict, seeds: Sequence[int], n_wingbeats: int | No
                                              / 'config' / 'hover_model.yaml')
     model = load_model(path)
     if model.translational is None:
-        raise launcher.LaunchError(f'{path}: no translational model (scripts/identify_position.py)')
+        raise launcher.LaunchError(f'{path}: no translational model '
+                                   '(scripts/identify_position.py)')
     traj, outer = trajectory_from(p), outer_config_from(p)
     K = int(n_wingbeats or (config.get('run') or {}).get('num_wingbeats', 1500))
     f_h, _ = hover_trim()
     ctrls, filters = [], []
     for _ in seeds:
+        f_att = 1 / model.wingbeat_period_s
         att, _ = LqrController.from_model(model, np.diag(p['q_diag']), np.diag(p['r_diag']),
-                                          ControllerConfig(frequency_hz=1 / model.wingbeat_period_s))
+                                          ControllerConfig(frequency_hz=f_att))
         ctrls.append(PositionController(model.translational, model, att, traj, outer))
         filters.append(PositionFilter(p['filter.position_noise_m'], p['filter.accel_noise_m_s2']))
     flight = fly_position(ctrls, filters, K, [SensorSuiteConfig(seed=int(s)) for s in seeds],

@@ -1,6 +1,7 @@
-# Gust (issue 10, item 5): hover at (0, 0, 0.3) m; at t = 1 s a 0.5 m/s horizontal wind step (from
-# the south: the air moves towards +x, north) stays on. Peak deviation after the step and the
-# recovery time into 5 mm, from the truth. 750 wingbeats (6.1 s). Plant in 6-DOF.
+# Gust (issue 10, item 5): hover at (0, 0, 0.3) m heading north; at t = 1 s a 0.5 m/s horizontal
+# wind step from the side (the air moves towards +y, west) stays on: the roll axis takes it. Peak
+# deviation after the step and the recovery time into 5 mm, from the truth. 750 wingbeats (6.1 s).
+# Head-on (along x, the pitch axis) 0.5 m/s is beyond the pitch authority (docs/control.md).
 run:
   name: gust
   num_wingbeats: 750
@@ -13,7 +14,7 @@ nodes:
     package: mfi_sim
     executable: plant_node
     parameters: {flight.dof: 6dof, frequency_hz: 122.72466193959667,
-                 initial.position: [0.0, 0.0, 0.3], flight.wind_step_m_s: [0.5, 0.0, 0.0],
+                 initial.position: [0.0, 0.0, 0.3], flight.wind_step_m_s: [0.0, 0.5, 0.0],
                  flight.wind_step_time_s: 1.0}
   ocelli: {package: mfi_sensors, executable: ocelli_node}
   compass: {package: mfi_sensors, executable: compass_node}

@@ -11,7 +11,7 @@ from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_control.excitation import DISTRIBUTIONS, ExcitationConfig
 from mfi_control.lqr import DEFAULT_Q_DIAG, DEFAULT_R_DIAG, LARGE_ANGLE_MODES
 from mfi_control.model_file import N_INPUTS, N_STATES
-from mfi_control.position import Dither, OuterLoopConfig
+from mfi_control.position import INNER_Q_DIAG, Dither, OuterLoopConfig
 from mfi_control.trajectory import TRAJECTORY_KINDS, Trajectory
 
 #: Largest seed (31 bits, as the sensors').
@@ -70,7 +70,7 @@ MAX_REFERENCE_M = 100.0
 POSITION_CONTROLLER_PARAMS = (
     ParamSpec('model_file', '', 'Model YAML with the attitude model at the hover frequency and '
               'the translational model ("" = the shipped hover model).'),
-    ParamSpec('q_diag', list(DEFAULT_Q_DIAG), 'Inner attitude LQR state weights (diagonal of Q).',
+    ParamSpec('q_diag', list(INNER_Q_DIAG), 'Inner attitude LQR state weights (diagonal of Q).',
               low=0.0, high=1e9, length=N_STATES),
     ParamSpec('r_diag', list(DEFAULT_R_DIAG), 'Inner attitude LQR input weights, > 0.',
               low=1e-12, high=1e9, length=N_INPUTS),

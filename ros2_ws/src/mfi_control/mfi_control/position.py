@@ -42,6 +42,7 @@ __all__ = [
     'DEFAULT_Q_HORIZONTAL',
     'DEFAULT_Q_VERTICAL',
     'DEFAULT_R_OUTER',
+    'INNER_Q_DIAG',
     'Dither',
     'OuterLoopConfig',
     'PositionCommand',
@@ -58,9 +59,15 @@ __all__ = [
 DEFAULT_Q_HORIZONTAL = (200.0, 400.0, 20.0)
 DEFAULT_Q_VERTICAL = (400.0, 800.0, 20.0)
 DEFAULT_R_OUTER = (1.0, 1.0, 1e-4)
-#: Largest tilt setpoint [rad] (12 deg): inside the attitude model's near-hover range (the
-#: identification gate is 20 deg) and 2.1 m/s^2 of horizontal acceleration.
-DEFAULT_MAX_TILT_RAD = float(np.radians(12.0))
+#: Largest tilt setpoint [rad] (17.2 deg): inside the attitude model's near-hover range (the
+#: identification gate is 20 deg); 2.9 m/s^2 of horizontal acceleration, room for the 10 deg a
+#: 0.5 m/s wind needs against the flapping drag (3.5/s in x, 1.8/s in y, docs/control.md).
+DEFAULT_MAX_TILT_RAD = 0.3
+#: Inner attitude LQR weights of the position controller: the paper's Q with 10x on roll and
+#: pitch (R unchanged). The paper's weights leave the attitude loop's slowest poles at |z| =
+#: 0.964 (28 wingbeats), too slow under the outer loop: the circle diverged with them and
+#: tracks within 4 mm with these (docs/control.md, measured on the batch loop).
+INNER_Q_DIAG = (100.0, 200.0, 20.0, 1.0, 1.0, 1.0)
 #: Usable lift range [Hz]: physics_notes "Toward 6-DOF": the worst Eq. 11 corner input stays
 #: below 10 uNm from below 110 Hz to about 155 Hz (7.3 uNm at hover, 124 Hz).
 DEFAULT_FREQUENCY_RANGE_HZ = (110.0, 150.0)

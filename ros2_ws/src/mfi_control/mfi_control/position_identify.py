@@ -27,7 +27,7 @@ from .errors import ControlConfigError
 from .experiments import ExperimentRecord, PlanConfig, fly_batch, plan_experiments
 from .lqr import ControllerConfig, LqrController
 from .model_file import IdentifiedModel, load_model, save_model
-from .position import Dither, OuterLoopConfig, PositionController, PositionFilter
+from .position import INNER_Q_DIAG, Dither, OuterLoopConfig, PositionController, PositionFilter
 from .position_loop import PositionFlight, fly_position, six_dof_config
 from .position_model import (
     OUTPUT_NAMES,
@@ -111,7 +111,7 @@ def translation_flights(attitude_model: IdentifiedModel, plan: TranslationPlan,
     f_att = 1.0 / attitude_model.wingbeat_period_s
     ctrls = []
     for s in seeds:
-        att, _ = LqrController.from_model(attitude_model,
+        att, _ = LqrController.from_model(attitude_model, INNER_Q_DIAG,
                                           config=ControllerConfig(frequency_hz=f_att))
         ctrls.append(PositionController(prior, attitude_model, att, Trajectory(),
                                         OuterLoopConfig(dither=replace(plan.dither, seed=s))))
