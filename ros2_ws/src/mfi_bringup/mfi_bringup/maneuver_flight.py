@@ -26,7 +26,7 @@ from mfi_common import bags, topics
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_control.maneuver_report import AXES, report_run
 
-from . import launcher
+from . import launcher, position_flight
 
 __all__ = ['CONTROLLER', 'SCENARIOS', 'FlightError', 'check_report_keys', 'demo', 'fly',
            'headline', 'late_wingbeats', 'pacing_report', 'plant_stats']
@@ -143,14 +143,27 @@ def fly(scenario: str | Path, out_dir: str | Path | None = None,
     check_report_keys(config)
     name = (config.get('run') or {}).get('name', Path(scenario).stem)
     out_dir = Path(out_dir or Path('runs') / f'{name}-{time.strftime("%Y%m%d-%H%M%S")}')
+    position = position_flight.position_node(config)
     if model_file is not None:
         if not Path(model_file).is_file():
             raise launcher.LaunchError(f'--model {model_file}: no such file')
-        ctrl = config['nodes'].setdefault(CONTROLLER, {})
+        ctrl = config['nodes'].setdefault(position or CONTROLLER, {})
         ctrl.setdefault('parameters', {})['model_file'] = str(Path(model_file).resolve())
     result = launcher.run(config, out_dir, log=log)
     if not result.ok:
         raise FlightError(f'graph failed: {result.reason}; logs in {out_dir / "logs"}')
+    if position is not None:  # a position scenario: the position report
+        metrics = position_flight.report_graph_run(
+            config, result.bag, out_dir, name,
+            extra={'scenario': str(scenario), 'graph_wall_s': result.wall_s,
+                   'controller_parameters': position_flight.controller_parameters(config),
+                   'pacing': pacing_report(config, out_dir, result.bag, allowed_late)})
+        for line in (f'[fly] run folder: {out_dir}', f'[fly]   bag:     {result.bag}',
+                     f"[fly]   figure:  {metrics['figure']}",
+                     f"[fly]   metrics: {out_dir / 'metrics.json'}",
+                     position_flight.headline(metrics)):
+            log(line)
+        return metrics
     sp = config.get('setpoint') or {}
     params = (config['nodes'].get(CONTROLLER) or {}).get('parameters') or {}
     metrics = report_run(
