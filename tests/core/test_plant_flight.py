@@ -29,7 +29,7 @@ def flight(**kw) -> PlantConfig:
     return PlantConfig(flight=FlightParams(dof='6dof', **kw), **parts)
 
 
-@pytest.mark.parametrize('strips', [3, 5, 12])
+@pytest.mark.parametrize('strips', [2, 3, 5, 12])
 def test_strip_loads_at_zero_body_velocity_equal_the_planform_loads(strips):
     """At rest (no body velocity, rate or wind) the strip quadrature reproduces aero.wing_load
     (the planform moments) to rounding, for random wing states, both sides, any hinge."""
@@ -44,6 +44,21 @@ def test_strip_loads_at_zero_body_velocity_equal_the_planform_loads(strips):
         ref = np.array(aero.wing_load(*args, C))
         got = np.array(aero.wing_load_6dof(*args, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, C, SR, SW))
         assert np.max(np.abs(got - ref)) <= 1e-12 * np.max(np.abs(ref))
+
+
+def test_element_polynomials_equal_libm():
+    """The 6-DOF element's polynomial sin/cos and angle of attack equal libm's to a few ulps
+    over random arguments (both inside and beyond the polynomial range)."""
+    import math
+
+    rng = np.random.default_rng(4)
+    for x in rng.uniform(-3.0, 3.0, 2000):
+        s, c = aero._sincos(x)
+        assert abs(s - math.sin(x)) < 4e-15 and abs(c - math.cos(x)) < 4e-15
+    ys = rng.uniform(0, 1, 2000) * rng.choice([1e-9, 1e-3, 1.0, 1e3], 2000)
+    for y, x in zip(ys, rng.uniform(0, 1, 2000), strict=True):
+        assert abs(aero.angle_of_attack(y, x) - math.atan2(y, x)) < 4e-15
+    assert aero.angle_of_attack(0.0, 0.0) == 0.0
 
 
 def test_strip_weights_integrate_the_chord_powers():
@@ -179,7 +194,7 @@ def test_6dof_state_copy_restore_replays_exactly():
 
 
 def test_wind_profile_and_flight_validation():
-    f = FlightParams(wind_m_s=(1.0, 0.0, 0.0), wind_step_m_s=(0.0, 2.0, 0.0),
+    f = FlightParams(dof='6dof', wind_m_s=(1.0, 0.0, 0.0), wind_step_m_s=(0.0, 2.0, 0.0),
                      wind_step_time_s=1.0, gust_m_s=(0.0, 0.0, 4.0), gust_start_s=2.0,
                      gust_duration_s=2.0)
     np.testing.assert_allclose(f.wind_at(0.5), [1.0, 0.0, 0.0])
@@ -189,10 +204,31 @@ def test_wind_profile_and_flight_validation():
     with pytest.raises(PlantConfigError, match=r"flight\.dof must be one of \['attitude'"):
         FlightParams(dof='3dof')
     with pytest.raises(PlantConfigError, match=r'flight\.wind_m_s must have 3 entries'):
-        FlightParams(wind_m_s=(1.0, 2.0))
+        FlightParams(dof='6dof', wind_m_s=(1.0, 2.0))
+    with pytest.raises(PlantConfigError, match=r"wind acts only with flight\.dof '6dof'"):
+        FlightParams(gust_m_s=(0.0, 0.5, 0.0))  # attitude mode: the wind would do nothing
     with pytest.raises(PlantConfigError, match=r"flight: unknown field\(s\) \['wnd'\]"):
         plant_config_from_mapping({'flight': {'wnd': [0, 0, 0]}})
     cfg = plant_config_from_mapping({'flight': {'dof': '6dof', 'wind_m_s': [0.5, 0, 0]}})
     assert cfg.flight.dof == '6dof' and cfg.flight.wind_m_s == (0.5, 0, 0)
     with pytest.raises(PlantConfigError, match=r'flight\.dof'):
         BatchPlant(PlantConfig(), 2, insect_configs=[PlantConfig(), flight()])
+
+
+def test_hover_physics_lift_scales_with_frequency_squared_and_motion_is_damped():
+    """Quasi-steady loads scale with the wing speed squared, and the feed-forward makes the
+    wing motion's shape independent of the frequency: mean lift / f^2 is constant (to the
+    thorax's tracking and the body's oscillation, < 1%). The body's motion is resisted: the
+    flapping counter-torque damps every rate (c > 0, yaw the most) and the translational force
+    opposes the velocity on every axis."""
+    from mfi_sim.free_flight import drag_coefficients, lift_and_thorax, rate_damping
+
+    rows = lift_and_thorax((110.0, 130.0, 150.0))
+    k = [r['lift_N'] / r['frequency_hz'] ** 2 for r in rows]
+    assert max(k) / min(k) < 1.01
+    assert rows[-1]['peak_input_uNm'] < 10.0  # 150 Hz: every corner inside the thorax limit
+    damping = rate_damping()
+    assert all(d['damping_Nms'] > 0.0 for d in damping.values())
+    assert damping['yaw']['time_constant_s'] < damping['roll']['time_constant_s']
+    drag = drag_coefficients()
+    assert all(c > 0.0 for axis in 'xyz' for c in drag[axis])
