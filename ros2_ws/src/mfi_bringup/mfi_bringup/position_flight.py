@@ -5,11 +5,14 @@ the report of a graph run (scripts/fly.py) and the same scenario on the batch pa
 A scenario is a position scenario when one of its nodes is mfi_control's
 ``position_controller_node``; its reference is that node's ``trajectory.*`` parameters
 (mfi_control.node_params.trajectory_from: the code the node runs), its disturbance time the
-plant's wind step (``flight.wind_step_time_s``), if any.
+plant's wind step (``plant.wind_step_time_s``, when ``plant.wind_step`` is not zero). The batch
+path builds the plant as plant_node does from the same parameters (dof, wind.*, initial.position,
+the hold frequency ``frequency_hz``).
 """
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -24,8 +27,6 @@ __all__ = ['EXECUTABLE', 'controller_parameters', 'disturbance_time_s', 'fly_bat
            'headline', 'plant_parameters', 'position_node', 'report_graph_run']
 
 EXECUTABLE = 'position_controller_node'
-#: The plant's wind parameters (mfi_sim.node_params; FlightParams of mfi_sim.params).
-WIND_KEYS = ('flight.wind_m_s', 'flight.wind_step_m_s', 'flight.wind_step_time_s')
 
 
 def position_node(config: dict) -> str | None:
@@ -47,21 +48,22 @@ def controller_parameters(config: dict) -> dict:
 
 
 def plant_parameters(config: dict) -> dict:
-    """The plant node's parameters as the scenario gives them."""
-    for node in (config.get('nodes') or {}).values():
-        if isinstance(node, dict) and node.get('executable') == 'plant_node':
-            return dict(node.get('parameters') or {})
-    return {}
+    """The plant node's parameters as the launcher gives them (the scenario's initial and plant
+    sections included), over its table's defaults."""
+    from mfi_sim.node_params import PLANT_PARAMS
+
+    params = launcher.node_parameters(copy.deepcopy(config), None)
+    owner = next(n for n, nd in config['nodes'].items() if nd.get('executable') == 'plant_node')
+    return {**{s.name: s.default for s in PLANT_PARAMS}, **params[owner]}
 
 
 def disturbance_time_s(config: dict) -> float | None:
     """The plant's wind step time [s] when it has a nonzero, finite step (None otherwise)."""
     p = plant_parameters(config)
-    t = p.get('flight.wind_step_time_s')
-    step = p.get('flight.wind_step_m_s') or (0.0, 0.0, 0.0)
-    if t is None or not math.isfinite(float(t)) or not any(float(v) for v in step):
+    t = float(p['wind.step_time_s'])
+    if not math.isfinite(t) or not any(float(v) for v in p['wind.step']):
         return None
-    return float(t)
+    return t
 
 
 def report_graph_run(config: dict, bag: Path, out_dir: Path, name: str,
@@ -97,13 +99,14 @@ def headline(metrics: dict) -> str:
     return '\n'.join(lines)
 
 
-def _plant_config(config: dict, frequency_hz: float):
-    from mfi_control.position_loop import six_dof_config
+def _plant_config(p: dict):
+    """PlantConfig of plant parameters ``p`` (as mfi_sim.plant_node.flight_from_parameters)."""
+    from mfi_sim.node_params import WIND_PARAMS
+    from mfi_sim.params import FlightParams, PlantConfig
 
-    p = plant_parameters(config)
-    wind = {k.split('.', 1)[1]: (tuple(v) if isinstance(v, list) else float(v))
-            for k, v in p.items() if k in WIND_KEYS}
-    return six_dof_config(frequency_hz, **wind)
+    flight = {f: tuple(p[n]) if isinstance(p[n], list | tuple) else float(p[n])
+              for n, f in WIND_PARAMS.items()}
+    return PlantConfig(flight=FlightParams(dof=p['dof'], **flight))
 
 
 def fly_batch_scenario(config: dict, seeds: Sequence[int], n_wingbeats: int | None = None,
@@ -115,7 +118,6 @@ def fly_batch_scenario(config: dict, seeds: Sequence[int], n_wingbeats: int | No
     from mfi_control.lqr import ControllerConfig, LqrController
     from mfi_control.model_file import load_model
     from mfi_control.position import PositionController, PositionFilter
-    from mfi_control.position_identify import hover_trim
     from mfi_control.position_loop import fly_position
     from mfi_control.position_report import position_metrics, record_from_flight
     from mfi_sensors.mocap import MocapConfig
@@ -130,7 +132,7 @@ def fly_batch_scenario(config: dict, seeds: Sequence[int], n_wingbeats: int | No
                                    '(scripts/identify_position.py)')
     traj, outer = trajectory_from(p), outer_config_from(p)
     K = int(n_wingbeats or (config.get('run') or {}).get('num_wingbeats', 1500))
-    f_h, _ = hover_trim()
+    plant = plant_parameters(config)
     ctrls, filters = [], []
     for _ in seeds:
         f_att = 1 / model.wingbeat_period_s
@@ -140,8 +142,9 @@ def fly_batch_scenario(config: dict, seeds: Sequence[int], n_wingbeats: int | No
         filters.append(PositionFilter(p['filter.position_noise_m'], p['filter.accel_noise_m_s2']))
     flight = fly_position(ctrls, filters, K, [SensorSuiteConfig(seed=int(s)) for s in seeds],
                           [(MocapConfig(), int(s)) for s in seeds],
-                          [_plant_config(config, f_h)] * len(seeds), np.array(traj.position_m),
-                          progress=progress)
+                          [_plant_config(plant)] * len(seeds), np.array(plant['initial.position']),
+                          np.array([plant[f'initial.{a}'] for a in ('roll', 'pitch', 'yaw')]),
+                          hold_frequency_hz=plant['frequency_hz'], progress=progress)
     dist = disturbance_time_s(config)
     per_seed = {}
     for i, s in enumerate(seeds):

@@ -8,14 +8,14 @@ run:
   mode: lockstep
   composition: separate
   seed: 9
+initial: {position: [0.0, 0.0, 0.3], thorax: steady}
+plant: {dof: 6dof, wind_step: [0.0, 0.5, 0.0], wind_step_time_s: 1.0}
 record: {storage: mcap}
 nodes:
   plant:
     package: mfi_sim
     executable: plant_node
-    parameters: {flight.dof: 6dof, frequency_hz: 122.72466193959667,
-                 initial.position: [0.0, 0.0, 0.3], flight.wind_step_m_s: [0.0, 0.5, 0.0],
-                 flight.wind_step_time_s: 1.0}
+    parameters: {frequency_hz: 122.72466193959667}  # the pre-flight hold at the hover trim
   ocelli: {package: mfi_sensors, executable: ocelli_node}
   compass: {package: mfi_sensors, executable: compass_node}
   halteres: {package: mfi_sensors, executable: halteres_node}

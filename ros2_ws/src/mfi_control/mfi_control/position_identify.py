@@ -117,8 +117,8 @@ def translation_flights(attitude_model: IdentifiedModel, plan: TranslationPlan,
                                         OuterLoopConfig(dither=replace(plan.dither, seed=s))))
     return fly_position(ctrls, [PositionFilter() for _ in seeds], plan.n_wingbeats,
                         [SensorSuiteConfig(seed=s) for s in seeds],
-                        [(MocapConfig(), s) for s in seeds], [six_dof_config(f_h)] * len(seeds),
-                        np.zeros(3), progress=progress)
+                        [(MocapConfig(), s) for s in seeds], [six_dof_config()] * len(seeds),
+                        np.zeros(3), hold_frequency_hz=f_h, progress=progress)
 
 
 def validate_translational(model: TranslationalModel, records: Sequence[TranslationRecord]

@@ -11,7 +11,7 @@ translational identification's batch path (:func:`identification_flights`).
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -24,14 +24,12 @@ from .position_model import TranslationRecord
 __all__ = ['PositionFlight', 'fly_position', 'six_dof_config']
 
 
-def six_dof_config(frequency_hz: float, **flight) -> object:
-    """The default plant in 6-DOF, its thorax steady state and hover orbit at ``frequency_hz``
-    [Hz] (the hold and the first wingbeats fly there); ``flight`` goes to FlightParams (wind)."""
+def six_dof_config(**flight) -> object:
+    """The default plant in 6-DOF, as plant_node builds it (its thorax steady state and hover
+    orbit those of the nominal 150 Hz); ``flight`` goes to FlightParams (wind)."""
     from mfi_sim.params import FlightParams, PlantConfig
 
-    c = PlantConfig()
-    return replace(c, kinematics=replace(c.kinematics, nominal_frequency_hz=float(frequency_hz)),
-                   flight=FlightParams(dof='6dof', **flight))
+    return PlantConfig(flight=FlightParams(dof='6dof', **flight))
 
 
 @dataclass(frozen=True)
