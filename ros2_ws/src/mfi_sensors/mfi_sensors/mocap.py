@@ -32,7 +32,9 @@ dt_j is the actual spacing, so a dropout widens one difference and the law stays
 constant velocity. On a constant acceleration ``acc`` the estimate lags the velocity at t_j by
 ``tau = dt / 2 + dt (1 - a) / a`` (dt/2 from the difference, the rest from the filter; ~ 1/(2 pi
 f_c) for dt << 1/f_c): ``v_j -> v(t_j) - acc tau``. With the defaults tau = 8.0 ms (1.2
-wingbeats). Noise: the difference turns sigma_p into about sqrt(2) sigma_p / dt before the filter.
+wingbeats). Noise: on white position noise sigma_p at a steady spacing dt the estimate's noise is
+``sigma_v = (a sigma_p / dt) sqrt(2 / (2 - a))`` per axis (the difference's sqrt(2) sigma_p / dt,
+low-passed): 0.0118 m/s with the defaults.
 """
 
 from __future__ import annotations
@@ -79,6 +81,9 @@ MAX_DROPOUT_PROBABILITY = 0.99
 #: Samples lost per dropout event [-]: 1 (isolated losses); longer for occlusion bursts.
 DEFAULT_DROPOUT_BURST = 1
 MAX_DROPOUT_BURST = 100_000
+#: How far a wingbeat's start may precede the previous end [ns] and count as continuous: the
+#: message carries the start in float seconds (rounding ~1e-16 relative), far under a fine step.
+START_TOLERANCE_NS = 1_000
 #: Velocity low-pass cutoff [Hz]: 20 Hz lags 8 ms (1.2 wingbeats) at the default rate, well inside
 #: a position loop of a few Hz, and cuts the differenced noise (0.07 m/s rms raw) to ~0.01 m/s.
 DEFAULT_VELOCITY_CUTOFF_HZ = 20.0
@@ -149,6 +154,14 @@ class MocapConfig:
         dt = 1.0 / self.rate_hz if dt_s is None else float(dt_s)
         a = -math.expm1(-2.0 * math.pi * self.velocity_cutoff_hz * dt)
         return dt / 2.0 + dt * (1.0 - a) / a
+
+
+    def velocity_noise_std(self, dt_s: float | None = None) -> float:
+        """Noise [m/s rms per axis] of the velocity estimate on white position noise at spacing
+        dt_s (default 1 / rate_hz): ``(a sigma_p / dt) sqrt(2 / (2 - a))``."""
+        dt = 1.0 / self.rate_hz if dt_s is None else float(dt_s)
+        a = -math.expm1(-2.0 * math.pi * self.velocity_cutoff_hz * dt)
+        return a * self.position_noise_m / dt * math.sqrt(2.0 / (2.0 - a))
 
 
 class VelocityEstimator:
@@ -241,10 +254,12 @@ class Mocap:
             (time went back without a reset).
         """
         t, p, Rs = self._check(start_ns, end_ns, t_s, position, R)
-        lower = start_ns if self._end_ns is None else max(start_ns, self._end_ns)
-        if self._end_ns is not None and start_ns < self._end_ns:
-            raise SensorInputError(f'wingbeat starts at {start_ns} ns, before the previous end '
-                                   f'{self._end_ns} ns (a new flight needs a reset)')
+        lower = int(start_ns)
+        if self._end_ns is not None:
+            if lower < self._end_ns - START_TOLERANCE_NS:
+                raise SensorInputError(f'wingbeat starts at {start_ns} ns, before the previous '
+                                       f'end {self._end_ns} ns (a new flight needs a reset)')
+            lower = max(lower, self._end_ns)  # a gap (a wingbeat never seen) is not measured
         grid = self._grid(lower, end_ns)
         if grid.size:
             self._measure(grid, t, p, Rs)

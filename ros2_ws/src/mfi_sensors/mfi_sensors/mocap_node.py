@@ -74,7 +74,7 @@ class MocapNode(Node):
             f'mocap: {config.rate_hz:g} Hz, latency {config.latency_s * 1e3:g} ms, noise '
             f'{config.position_noise_m * 1e3:g} mm / {config.orientation_noise_rad:g} rad, '
             f'lost fraction {config.lost_fraction:.3g}, velocity lag '
-            f'{config.ramp_lag_s() * 1e3:.3g} ms')
+            f'{config.ramp_lag_s() * 1e3:.3g} ms and noise {config.velocity_noise_std():.3g} m/s')
 
     def _on_wingbeat(self, msg: PlantWingbeat) -> None:
         key = (int(msg.wingbeat_index), conv.time_ns(msg.header.stamp), bytes(msg.rotation),
@@ -101,6 +101,13 @@ class MocapNode(Node):
         self.samples += len(r.t_ns)
         self.dropped += r.dropped
         self._last_key, self._last_out = key, out
+
+    def destroy_node(self) -> None:
+        self.get_logger().info(
+            f'mocap: {self.published} wingbeats, {self.samples} samples released, '
+            f'{self.dropped} dropped; {self.rejected} plant messages rejected '
+            f'({self.no_position} without position)')
+        super().destroy_node()
 
     def _reject(self, msg: PlantWingbeat, err: Exception) -> None:
         self.rejected += 1

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+from mfi_common import topics
 from mfi_common.param_spec import ParamSpec
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 from mfi_sim.params import DOF_MODES, NumericsParams
@@ -75,6 +76,9 @@ PLANT_PARAMS = (
     ParamSpec('wind.gust_duration_s', 1.0, 'Duration of the gust [s].', low=1e-3,
               high=MAX_TIME_S),
     ParamSpec('wait_for', [''], 'Nodes that must report ready before wingbeat -1.'),
+    ParamSpec('watch_topics', list(topics.SENSOR_TOPICS),
+              'Answer topics the liveness watch listens to (the launcher: those of the graph).',
+              choices=topics.ANSWER_TOPICS),
     ParamSpec('liveness_timeout_s', 5.0,
               'Lockstep: end the run if no command for this long [s, wall].',
               low=0.05, high=3600.0),
