@@ -15,7 +15,7 @@ DEFAULT_TOPICS = [name for name in bags.TOPIC_TYPES if name != topics.READY]
 #: no sample is lost all the same, because their publishers wait for the recorder's subscription
 #: (expected_subscribers) before the plant starts.
 DEFAULT_OPTIONAL = [topics.SETPOINT, topics.POSITION_SETPOINT, topics.MOCAP_POSE,
-                    topics.MOCAP_TWIST, topics.MOCAP_WINGBEAT]
+                    topics.MOCAP_TWIST, topics.MOCAP_WINGBEAT, topics.POSITION_ATTITUDE_SETPOINT]
 #: Default segment period [s of sim time]: 75 wingbeats at the nominal 150 Hz. A SIGKILL loses at
 #: most two periods, 150 wingbeats: about 0.2 s of wall time at the lockstep speed target
 #: (750 wingbeats/s), and bounded by DEFAULT_FLUSH_WALL_PERIOD_S in slower runs.

@@ -88,6 +88,9 @@ POSITION_CONTROLLER_PARAMS = (
               low=1.0, high=1000.0),
     ParamSpec('frequency_max_hz', _OUT.frequency_range_hz[1], 'Highest lift frequency [Hz].',
               low=1.0, high=1000.0),
+    ParamSpec('max_frequency_step_hz', _OUT.max_frequency_step_hz,
+              'Largest frequency change between wingbeats [Hz] (continuous thorax inputs).',
+              low=0.01, high=100.0),
     ParamSpec('attitude_frequency_rtol', _OUT.attitude_frequency_rtol,
               'Allowed relative gap between the attitude model and the hover frequency.',
               low=0.0, high=1.0),
@@ -136,5 +139,6 @@ def outer_config_from(p: dict) -> OuterLoopConfig:
         r=tuple(p['outer.r']), max_tilt_rad=p['max_tilt_rad'],
         frequency_range_hz=(p['frequency_min_hz'], p['frequency_max_hz']),
         attitude_frequency_rtol=p['attitude_frequency_rtol'],
+        max_frequency_step_hz=p['max_frequency_step_hz'],
         dither=Dither(p['dither.frequency_hz'], p['dither.tilt_rad'], p['dither.hold_wingbeats'],
                       p['seed']))

@@ -13,7 +13,9 @@ Law, once per wingbeat k (mocap and sensors of wingbeat k in, command of wingbea
     u = attitude LQR (y, [roll_sp, pitch_sp, yaw_ref, 0, 0, 0]),  frequency f
 
 with the tilt setpoint clipped to ``max_tilt_rad`` (keeping its direction) and f to the usable
-frequency range; an axis whose demand is clipped stops integrating (anti-windup).
+frequency range and to within ``max_frequency_step_hz`` of the last wingbeat's (the thorax inputs
+stay continuous at the boundary); an axis whose demand is clipped stops integrating
+(anti-windup).
 
 The outer design per axis: x = [i, p, v], x(k+1) = [[1, T, 0], [0, 1, T], [0, 0, 1 + d T]] x +
 [0, T^2/2, T] a, T = 1/f0, d the identified drag of the axis, K = dlqr(Q, R)
@@ -71,6 +73,12 @@ INNER_Q_DIAG = (100.0, 200.0, 20.0, 1.0, 1.0, 1.0)
 #: Usable lift range [Hz]: physics_notes "Toward 6-DOF": the worst Eq. 11 corner input stays
 #: below 10 uNm from below 110 Hz to about 155 Hz (7.3 uNm at hover, 124 Hz).
 DEFAULT_FREQUENCY_RANGE_HZ = (110.0, 150.0)
+#: Largest frequency change from one wingbeat to the next [Hz]: Eq. 11's inputs jump at a
+#: boundary where the frequency changes (the rates scale with f): 0.45 uNm for +1 Hz against
+#: 0.35 uNm of one fine step at constant frequency (docs/plant.md), inside the continuity check's
+#: 1.5x margin (mfi_control.metrics.CONTINUITY_MARGIN); 1 Hz per wingbeat is 0.16 m/s^2 of lift
+#: per wingbeat, 20 m/s^2 per second.
+DEFAULT_MAX_FREQUENCY_STEP_HZ = 1.0
 #: Relative mismatch allowed between the attitude model's frequency and the hover frequency
 #: (the torque authority scales about with f^2: 2% is 4% of B).
 DEFAULT_ATTITUDE_FREQUENCY_RTOL = 0.02
@@ -169,6 +177,7 @@ class OuterLoopConfig:
     frequency_range_hz: tuple[float, float] = DEFAULT_FREQUENCY_RANGE_HZ
     gravity_m_s2: float = GRAVITY_M_S2
     attitude_frequency_rtol: float = DEFAULT_ATTITUDE_FREQUENCY_RTOL
+    max_frequency_step_hz: float = DEFAULT_MAX_FREQUENCY_STEP_HZ
     dither: Dither = field(default_factory=Dither)
 
     def __post_init__(self) -> None:
@@ -346,7 +355,11 @@ class PositionController:
         ref = self.reference(t_s)
         sp = np.array([0.0, 0.0, ref.yaw_rad])
         u = self._inputs(np.asarray(y, float), sp, ocelli_intensity)
-        return PositionCommand(u, self.model.hover_frequency_hz, sp, np.zeros(3), ref)
+        step = self.config.max_frequency_step_hz
+        f = float(np.clip(self.model.hover_frequency_hz, self.last_frequency_hz - step,
+                          self.last_frequency_hz + step))
+        self.last_frequency_hz = f
+        return PositionCommand(u, f, sp, np.zeros(3), ref)
 
     def acceleration(self, attitude_rad: Sequence[float], frequency_hz: float,
                      velocity_m_s: np.ndarray, inputs: Sequence[float]) -> np.ndarray:
@@ -396,6 +409,9 @@ class PositionController:
         lift = (g + b * w[2]) / (np.cos(tilt[0]) * np.cos(tilt[1]))  # lift along body z
         f = m.hover_frequency_hz + (lift - g) / b
         lo, hi = cfg.frequency_range_hz
+        step = cfg.max_frequency_step_hz
+        lo = max(lo, self.last_frequency_hz - step)  # continuous thorax inputs (slew limit)
+        hi = min(hi, self.last_frequency_hz + step)
         clipped_z = not lo <= f <= hi
         f = float(np.clip(f, lo, hi))
         keep = np.array([not clipped_xy, not clipped_xy, not clipped_z])
