@@ -135,6 +135,9 @@ def apply_overrides(config: dict[str, Any], overrides: list[str]) -> dict[str, A
             raise LaunchError(f'--set {item!r}: the value is not valid YAML: {problem}') from None
         node = config
         parts = key.split('.')
+        if len(parts) > 4 and parts[0] == 'nodes' and parts[2] == 'parameters':
+            # ROS parameter names have dots of their own (trajectory.kind, setpoint.roll)
+            parts = [*parts[:3], '.'.join(parts[3:])]
         for i, part in enumerate(parts[:-1]):
             node = node.setdefault(part, {})
             if not isinstance(node, dict):

@@ -54,12 +54,13 @@ __all__ = [
     'design_cascade',
 ]
 
-#: Outer-loop weights on (integral [m s], position [m], velocity [m/s]) per axis and on the
-#: acceleration demand (R = 1 [s^4/m^2]). Chosen on the batch closed loop (docs/control.md):
-#: outer poles well inside the inner attitude loop's (roll/pitch settle in ~15 wingbeats), so the
-#: attitude lag costs little phase.
+#: Outer LQR weights on (integral [m s], position [m], velocity [m/s]) of x, y and of z, and on
+#: the inputs (roll_sp [rad], pitch_sp [rad], df [Hz]). Chosen on the batch closed loop
+#: (docs/control.md). The vertical weights are lower than the horizontal ones because the
+#: frequency slew limit (1 Hz per wingbeat) turns a more aggressive lift demand into overshoot
+#: (90% on the 5 cm step at q_z = (400, 800, 20), 2% at these).
 DEFAULT_Q_HORIZONTAL = (200.0, 400.0, 20.0)
-DEFAULT_Q_VERTICAL = (400.0, 800.0, 20.0)
+DEFAULT_Q_VERTICAL = (50.0, 100.0, 20.0)
 DEFAULT_R_OUTER = (1.0, 1.0, 1e-4)
 #: Largest tilt setpoint [rad] (17.2 deg): inside the attitude model's near-hover range (the
 #: identification gate is 20 deg); 2.9 m/s^2 of horizontal acceleration, room for the 10 deg a
