@@ -1,26 +1,31 @@
-"""Cascaded position control (ROS-free): an outer LQR per axis on the identified translational
-model gives a desired acceleration, mapped to the lift input (wingbeat frequency) and roll/pitch
-setpoints for the attitude LQR (mfi_control.lqr, the paper's Q and R), yaw held.
+"""Cascaded position control (ROS-free): an outer LQR, designed on the identified translational
+model closed around the identified attitude loop, gives the roll/pitch setpoints of the attitude
+LQR (mfi_control.lqr: the inner loop, its u added to the hover trim) and the wingbeat frequency
+(the lift input); yaw is held at the reference's.
 
-Law, once per wingbeat k (mocap and sensors of wingbeat k in, command of wingbeat k + 1 out):
+Law, once per wingbeat k (mocap and sensors of wingbeat k in, command of wingbeat k + 1 out), in
+the heading frame (the fixed frame turned by the reference yaw):
 
-    e = [integral of (p - p_ref), p - p_ref, v - v_ref]             per axis, fixed frame
-    a_des = a_ref - K_axis e                                         (outer LQR, per axis)
-    a_h = Rz(-yaw) a_des                                             (heading frame)
-    [roll_sp, pitch_sp] = G^-1 (a_h,xy - c_xy(f0) - D_xy v_h)        (identified tilt map G)
-    lift: L = (a_h,z + g - D_z v_h) / (cos roll_sp cos pitch_sp)
-    f = f0 + (L - g) / b                                              (identified lift slope b)
-    u = attitude LQR (y, [roll_sp, pitch_sp, yaw_ref, 0, 0, 0]),  frequency f
+    feed-forward: tilt_ff = G^-1 (a_ref,xy - c_xy - D_xy v_ref),
+                  df_ff = (a_ref,z - D_z v_ref - C_z,tilt tilt_ff) / b
+    e = [i - 0, p - p_ref, v - v_ref, y - (tilt_ff, yaw_ref, 0, 0, 0), df - df_ff]   (16)
+    [roll_sp, pitch_sp, ddf] = [tilt_ff, 0] - K e                    (K: 3 x 16, dlqr)
+    f = f0 + ((g + b (df + ddf)) / (cos roll_sp cos pitch_sp) - g) / b
+    u = clip(u_trim + LQR_att(y, [roll_sp, pitch_sp, yaw_ref, 0, 0, 0]))
 
-with the tilt setpoint clipped to ``max_tilt_rad`` (keeping its direction) and f to the usable
-frequency range and to within ``max_frequency_step_hz`` of the last wingbeat's (the thorax inputs
-stay continuous at the boundary); an axis whose demand is clipped stops integrating
-(anti-windup).
+G (tilt map), c (offset), D (drag), b (lift slope), f0 (hover frequency), u_trim: the identified
+translational model (mfi_control.position_model); i: the integral of p - p_ref; df: the
+frequency offset flown in wingbeat k. The tilt setpoint is clipped to ``max_tilt_rad`` (keeping
+its direction), f to the usable range and to within ``max_frequency_step_hz`` of wingbeat k's
+(the thorax inputs stay continuous at the boundary); an axis whose demand is clipped stops
+integrating (anti-windup).
 
-The outer design per axis: x = [i, p, v], x(k+1) = [[1, T, 0], [0, 1, T], [0, 0, 1 + d T]] x +
-[0, T^2/2, T] a, T = 1/f0, d the identified drag of the axis, K = dlqr(Q, R)
-(:func:`design_outer`). :func:`cascade_matrix` closes it around the attitude loop (A - B K_att of
-the identified attitude model) for the stability check of the whole cascade.
+Design (:func:`cascade_model`, :func:`design_cascade`): the 16-state linearisation at hover,
+one step per wingbeat at f0: integral, position, velocity per axis, the attitude state under its
+own LQR (A - B K_att, the setpoint entering through B K_att), and df with the frequency change
+ddf as the input; Q on (integral, position, velocity) per axis, R on (roll_sp, pitch_sp, ddf).
+The spectral radius of its closed loop is the stability of the whole cascade on the identified
+models (tests/core/test_position_control.py).
 """
 
 from __future__ import annotations
@@ -56,12 +61,11 @@ __all__ = [
 
 #: Outer LQR weights on (integral [m s], position [m], velocity [m/s]) of x, y and of z, and on
 #: the inputs (roll_sp [rad], pitch_sp [rad], df [Hz]). Chosen on the batch closed loop
-#: (docs/control.md). The vertical weights are lower than the horizontal ones because the
-#: frequency slew limit (1 Hz per wingbeat) turns a more aggressive lift demand into overshoot
-#: (90% on the 5 cm step at q_z = (400, 800, 20), 2% at these).
+#: (docs/control.md): the 5 cm altitude step settles in ~95 wingbeats with 3.5% overshoot (the
+#: velocity weight 100 damps it: 23% at 20), the hover holds 0.5 mm RMS.
 DEFAULT_Q_HORIZONTAL = (200.0, 400.0, 20.0)
-DEFAULT_Q_VERTICAL = (50.0, 100.0, 20.0)
-DEFAULT_R_OUTER = (1.0, 1.0, 1e-4)
+DEFAULT_Q_VERTICAL = (400.0, 800.0, 100.0)
+DEFAULT_R_OUTER = (1.0, 1.0, 1e-2)
 #: Largest tilt setpoint [rad] (17.2 deg): inside the attitude model's near-hover range (the
 #: identification gate is 20 deg); 2.9 m/s^2 of horizontal acceleration, room for the 10 deg a
 #: 0.5 m/s wind needs against the flapping drag (3.5/s in x, 1.8/s in y, docs/control.md).
@@ -84,6 +88,8 @@ DEFAULT_MAX_FREQUENCY_STEP_HZ = 1.0
 #: (the torque authority scales about with f^2: 2% is 4% of B).
 DEFAULT_ATTITUDE_FREQUENCY_RTOL = 0.02
 _AXES = 3
+#: States of the cascade design (:func:`cascade_model`).
+N_CASCADE = 16
 
 
 def cascade_model(model: TranslationalModel, A_att: np.ndarray, B_att: np.ndarray,
@@ -91,30 +97,34 @@ def cascade_model(model: TranslationalModel, A_att: np.ndarray, B_att: np.ndarra
     """(M, N): the linearised cascade at hover (heading frame, one step = one wingbeat at the
     hover frequency), x(k+1) = M x(k) + N w(k).
 
-    State x = [i (3), p (3), v (3), x_att (6)]: the integral of the position [m s], position [m],
-    velocity [m/s] and the attitude state [rad, rad/s] of Eq. 12; input w = [roll_sp, pitch_sp,
-    df]: the attitude LQR's setpoint [rad] and the frequency offset from hover [Hz]. The attitude
-    loop is closed (u = -K_att (x_att - [roll_sp, pitch_sp, 0, 0, 0, 0])); the acceleration of a
-    wingbeat is the identified C phi at the wingbeat's attitude, velocity and inputs.
+    State x = [i (3), p (3), v (3), x_att (6), df]: the integral of the position [m s], position
+    [m], velocity [m/s], the attitude state [rad, rad/s] of Eq. 12 and the frequency offset from
+    hover flown in the current wingbeat [Hz]; input w = [roll_sp, pitch_sp, ddf]: the attitude
+    LQR's setpoint [rad] and the frequency change to the next wingbeat [Hz] (so the design
+    weighs the rate of the lift input, which the thorax's continuity bounds). The attitude loop is
+    closed (u = -K_att (x_att - [roll_sp, pitch_sp, 0, 0, 0, 0])); the acceleration of a wingbeat
+    is the identified C phi at the wingbeat's attitude, velocity, inputs and frequency.
     """
     T = 1.0 / model.hover_frequency_hz
     C = model.coefficients
-    n = 15
+    n = N_CASCADE
     M, N = np.zeros((n, n)), np.zeros((n, 3))
     eye = np.eye(3)
     M[0:3, 0:3], M[0:3, 3:6] = eye, T * eye
     M[3:6, 3:6], M[3:6, 6:9] = eye, T * eye
     M[6:9, 6:9] = eye + T * model.drag_per_s
     M[6:9, 9:11] = T * C[:, 2:4]          # roll, pitch columns of the acceleration map
-    N[8, 2] = T * model.lift_slope_m_s2_per_hz
+    b = model.lift_slope_m_s2_per_hz
+    M[8, 15] = N[8, 2] = T * b        # next wingbeat's frequency: df + ddf
+    M[15, 15] = N[15, 2] = 1.0
     Acl = A_att - B_att @ K_att
-    M[9:, 9:] = Acl
+    M[9:15, 9:15] = Acl
     E = np.zeros((6, 3))
     E[0, 0] = E[1, 1] = 1.0
-    N[9:] = B_att @ K_att @ E
+    N[9:15] = B_att @ K_att @ E
     # The attitude loop's inputs du = -K_att (x_att - E w) also move the mean force.
     Cu = model.input_gain
-    M[6:9, 9:] -= T * Cu @ K_att
+    M[6:9, 9:15] -= T * Cu @ K_att
     N[6:9] += T * Cu @ K_att @ E
     return M, N
 
@@ -124,10 +134,11 @@ def design_cascade(model: TranslationalModel, A_att: np.ndarray, B_att: np.ndarr
                    q_vertical: Sequence[float] = DEFAULT_Q_VERTICAL,
                    r: Sequence[float] = DEFAULT_R_OUTER):
     """The outer LQR on :func:`cascade_model`: weights (integral, position, velocity) per axis and
-    ``r`` on (roll_sp, pitch_sp, df); the attitude states unweighted (the inner loop's job).
-    Returns the :class:`~mfi_control.lqr.LqrDesign` (K: 3 x 15, poles of the whole cascade)."""
+    ``r`` on (roll_sp, pitch_sp, ddf); the attitude states and df unweighted (the inner loop's
+    job; the lift input is weighed through its rate). Returns the
+    :class:`~mfi_control.lqr.LqrDesign` (K: 3 x 16, poles of the whole cascade)."""
     M, N = cascade_model(model, A_att, B_att, K_att)
-    q = np.zeros(15)
+    q = np.zeros(N_CASCADE)
     for ax in range(_AXES):
         w = np.asarray(q_vertical if ax == 2 else q_horizontal, dtype=float)
         q[[ax, 3 + ax, 6 + ax]] = w
@@ -324,6 +335,8 @@ class PositionController:
         self._override: Reference | None = None
         self.integral = np.zeros(_AXES)
         self.last_frequency_hz = f0
+        self._law_frequency_hz = f0
+        self._df = 0.0
         self.steps = 0
         self._dither = (self.config.dither.offsets(_DITHER_BLOCK) if self.config.dither.active
                         else None)
@@ -359,7 +372,7 @@ class PositionController:
         step = self.config.max_frequency_step_hz
         f = float(np.clip(self.model.hover_frequency_hz, self.last_frequency_hz - step,
                           self.last_frequency_hz + step))
-        self.last_frequency_hz = f
+        self.last_frequency_hz = self._law_frequency_hz = f
         return PositionCommand(u, f, sp, np.zeros(3), ref)
 
     def acceleration(self, attitude_rad: Sequence[float], frequency_hz: float,
@@ -399,28 +412,35 @@ class PositionController:
         e_att[2] = wrap_angle(e_att[2])
         e = np.concatenate([heading_frame(integral, yaw),
                             heading_frame(p - ref.position_m, yaw),
-                            heading_frame(v - ref.velocity_m_s, yaw), e_att])
-        w = np.array([*tilt_ff, df_ff]) - self.K @ e
+                            heading_frame(v - ref.velocity_m_s, yaw), e_att,
+                            [self._df - df_ff]])
+        w = np.array([*tilt_ff, 0.0]) - self.K @ e
         tilt = w[:2]
         size = float(np.hypot(*tilt))
         clipped_xy = size > cfg.max_tilt_rad
         if clipped_xy:
             tilt = tilt * (cfg.max_tilt_rad / size)
         g = cfg.gravity_m_s2
-        lift = (g + b * w[2]) / (np.cos(tilt[0]) * np.cos(tilt[1]))  # lift along body z
+        cos_tilt = np.cos(tilt[0]) * np.cos(tilt[1])
+        lift = (g + b * (self._df + w[2])) / cos_tilt  # lift along body z
         f = m.hover_frequency_hz + (lift - g) / b
-        lo, hi = cfg.frequency_range_hz
+        f_lo, f_hi = cfg.frequency_range_hz
         step = cfg.max_frequency_step_hz
-        lo = max(lo, self.last_frequency_hz - step)  # continuous thorax inputs (slew limit)
-        hi = min(hi, self.last_frequency_hz + step)
+        # the law's own frequency slews from its last (the dither rides on top, not inside)
+        lo, hi = max(f_lo, self._law_frequency_hz - step), min(f_hi, self._law_frequency_hz + step)
         clipped_z = not lo <= f <= hi
         f = float(np.clip(f, lo, hi))
+        self._law_frequency_hz = f
         keep = np.array([not clipped_xy, not clipped_xy, not clipped_z])
         self.integral = np.where(keep, integral, self.integral)
+        # the design's df: the frequency flown, without the tilt's lift correction
+        self._df = ((g + b * (f - m.hover_frequency_hz)) * cos_tilt - g) / b
         sp = np.array([tilt[0], tilt[1], yaw])
         if self._dither is not None:
             d = self._dither[self.steps % _DITHER_BLOCK]
-            f = float(np.clip(f + d[0], lo, hi))
+            # continuous thorax inputs: the flown frequency slews at most `step` per wingbeat
+            f = float(np.clip(f + d[0], max(f_lo, self.last_frequency_hz - step),
+                              min(f_hi, self.last_frequency_hz + step)))
             sp[:2] += d[1:]
         self.steps += 1
         u = self._inputs(y, sp, ocelli_intensity)
