@@ -187,8 +187,13 @@ def test_below_the_reference_flies_faster_and_saturates_in_range():
     c = _controller()
     f0 = c.model.hover_frequency_hz
     assert c.step(0.0, np.zeros(6), [0, 0, -0.01], np.zeros(3), 1 / f0).frequency_hz > f0
-    far = c.step(0.0, np.zeros(6), [0, 0, -10.0], np.zeros(3), 1 / f0)
-    assert far.frequency_hz == c.config.frequency_range_hz[1]
+    # far below: the frequency climbs by the slew limit per wingbeat up to the usable range
+    c = _controller()
+    step = c.config.max_frequency_step_hz
+    freqs = [c.step(0.0, np.zeros(6), [0, 0, -10.0], np.zeros(3), 1 / f0).frequency_hz
+             for _ in range(60)]
+    assert np.all(np.diff([f0, *freqs]) <= step + 1e-12)
+    assert freqs[-1] == c.config.frequency_range_hz[1]
     tilt = c.step(0.0, np.zeros(6), [5.0, 5.0, 0], np.zeros(3), 1 / f0).attitude_setpoint_rad
     assert np.hypot(*tilt[:2]) == pytest.approx(c.config.max_tilt_rad)
 
