@@ -83,8 +83,14 @@ def test_plant_section_and_initial_position_reach_the_plant() -> None:
     assert plant['wind.gust_duration_s'] == 0.2
     assert plant['initial.position'] == [0.0, 0.0, 1.0]
     assert plant['initial.velocity'] == [0.1, 0.0, 0.0]
+    # The paper's scenarios fly the attitude plant; the position scenarios (a position
+    # controller in the graph) fly 6-DOF.
     for path in sorted((ROOT / 'scenarios').glob('*.yaml')):
-        assert 'dof' not in node_parameters(load_config(path), bag=None)['plant'], path.name
+        config = load_config(path)
+        position = any(n.get('executable') == 'position_controller_node'
+                       for n in config['nodes'].values())
+        dof = node_parameters(config, bag=None)['plant'].get('dof', 'attitude')
+        assert dof == ('6dof' if position else 'attitude'), path.name
 
 
 @pytest.mark.parametrize('override,words', [

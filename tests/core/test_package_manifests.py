@@ -26,7 +26,8 @@ TOOLS = {'mfi_bringup': {'iproute2',  # `ip netns exec` for runs across hosts
                          'mfi_sim', 'mfi_sensors', 'mfi_control'}}  # its scenarios' nodes
 #: The modules of mfi_control that fly the plant itself (batch campaign, closed loop, perturbed
 #: plants of the robustness Monte Carlo, the position loop and its identification campaign).
-CONTROL_USES_PLANT = {'experiments.py', 'closed_loop.py', 'robustness.py', 'position_loop.py'}
+CONTROL_USES_PLANT = {'experiments.py', 'closed_loop.py', 'robustness.py', 'position_loop.py',
+                      'position_identify.py'}
 
 
 def _imports(pkg: str) -> set[str]:
