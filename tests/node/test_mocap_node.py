@@ -51,6 +51,9 @@ def _wingbeat(k: int, with_position: bool = True) -> PlantWingbeat:
     if with_position:
         msg.position = array.array('d', p.ravel().tolist())
         msg.velocity = array.array('d', np.broadcast_to(V, (STEPS, 3)).ravel().tolist())
+    else:  # a source without translation (plant_wingbeat_msg fills the held origin otherwise)
+        msg.position = array.array('d')
+        msg.velocity = array.array('d')
     return msg
 
 
@@ -237,8 +240,9 @@ def test_invalid_parameters(name, value, words) -> None:
 
 
 def test_the_plants_liveness_watch_names_a_silent_mocap() -> None:
-    """The attitude-only plant gives no position, so the mocap never answers: with the mocap's
-    bundle among the plant's watch topics (as the launcher sets it when the graph has the
+    """A mocap that never answers (a node named mocap with the bundle's publisher, silent: the
+    attitude plant now publishes its held position, so the real node would answer): with the
+    mocap's bundle among the plant's watch topics (as the launcher sets it when the graph has the
     mocap), a run whose loop stalls ends naming mfi/mocap/wingbeat, and only it."""
     from mfi_sensors.compass_node import CompassNode
     from mfi_sensors.halteres_node import HalteresNode
@@ -252,7 +256,11 @@ def test_the_plants_liveness_watch_names_a_silent_mocap() -> None:
         reasons: list[str] = []
         fail = plant._fail
         plant._fail = lambda reason: (reasons.append(reason), fail(reason))
-        nodes = [plant, MocapNode(context=ctx)] + [
+        silent = rclpy.create_node('mocap', context=ctx)
+        silent.create_publisher(MocapWingbeat, topics.MOCAP_WINGBEAT, qos.WINGBEAT_QOS)
+        silent.create_subscription(PlantWingbeat, topics.PLANT_WINGBEAT, lambda m: None,
+                                   qos.WINGBEAT_QOS)
+        nodes = [plant, silent] + [
             cls(context=ctx) for cls in (OcelliNode, CompassNode, HalteresNode)]
         for node in nodes:
             executor.add_node(node)
@@ -261,7 +269,6 @@ def test_the_plants_liveness_watch_names_a_silent_mocap() -> None:
             assert plant.done_code == EXIT_LIVENESS
             assert len(reasons) == 1
             assert 'silent topic(s): mfi/mocap/wingbeat (published by /mocap)' in reasons[0]
-            assert nodes[1].no_position >= 1
         finally:
             for node in nodes:
                 node.destroy_node()
