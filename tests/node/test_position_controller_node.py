@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rclpy
+from geometry_msgs.msg import PoseStamped
 from node_harness import private_context, spin_until
 from rclpy.parameter import Parameter
 from ros_isolation import unique_domain_id
@@ -159,3 +160,40 @@ def test_a_model_without_the_hover_attitude_model_fails_at_start(context):
     with pytest.raises(ValueError, match='hover'):
         PositionControllerNode(context=context,
                                parameter_overrides=[Parameter('model_file', value=str(old))])
+
+
+def test_latest_mode_fuses_poses_and_acts_on_the_readings_alone(context):
+    """sync: latest (paced mode, a real arena): poses on mfi/mocap/pose, no bundle; the
+    readings of wingbeat k alone make the command of wingbeat k + 1."""
+    node = PositionControllerNode(context=context, parameter_overrides=[
+        Parameter('model_file', value=str(MODEL)), Parameter('sync', value='latest'),
+        Parameter('trajectory.position', value=[0.0, 0.0, 0.3])])
+    peer = rclpy.create_node('position_latest_peer', context=context)
+    executor = make_executor(context=context)
+    executor.add_node(node)
+    executor.add_node(peer)
+    got: list[KinematicCommand] = []
+    try:
+        peer.create_subscription(KinematicCommand, topics.COMMAND, got.append, qos.WINGBEAT_QOS)
+        sensors = [peer.create_publisher(cls, t, qos.WINGBEAT_QOS) for cls, t in (
+            (OcelliReading, topics.OCELLI), (CompassReading, topics.COMPASS),
+            (HalteresReading, topics.HALTERES))]
+        poses = peer.create_publisher(PoseStamped, topics.MOCAP_POSE, qos.MOCAP_QOS)
+        spin_until(executor, lambda: all(p.get_subscription_count() > 0
+                                         for p in (*sensors, poses)), 'discovery')
+        for k in range(3):
+            # 1 cm below the reference; the latest-pose reader (keep last 1) may drop the older
+            for j in range(4):
+                before = node.filter.fused
+                t_ns = k * PERIOD_NS + j * SAMPLE_NS + 1
+                poses.publish(conv.mocap_pose_msg(t_ns, (0.0, 0.0, 0.29), np.eye(3)))
+                spin_until(executor, lambda b=before: node.filter.fused > b, 'pose fused')
+            for pub, msg in zip(sensors, readings(k), strict=True):
+                pub.publish(msg)
+            spin_until(executor, lambda n=k: len(got) > n, f'command of wingbeat {k + 1}')
+        assert got[-1].wingbeat_index == 3
+        assert got[-1].frequency_hz > HOVER_HZ
+    finally:
+        executor.shutdown()
+        peer.destroy_node()
+        node.destroy_node()
