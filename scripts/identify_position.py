@@ -26,6 +26,7 @@ from mfi_control.cli import OneLineParser, guarded, say
 from mfi_control.experiments import PlanConfig
 from mfi_control.fit_report import FitRequest
 from mfi_control.position_identify import (
+    SHIPPED_HOVER_MODEL,
     TranslationPlan,
     attitude_at_hover,
     identify_translational,
@@ -33,15 +34,13 @@ from mfi_control.position_identify import (
     write_hover_model,
 )
 
-SHIPPED = Path(__file__).resolve().parents[1] / 'ros2_ws/src/mfi_control/config/hover_model.yaml'
-
 
 def parser() -> OneLineParser:
-    p = OneLineParser(prog='identify_position', description=__doc__.splitlines()[1])
+    p = OneLineParser(prog='identify_position', description=' '.join(__doc__.splitlines()[:2]))
     sub = p.add_subparsers(dest='mode', required=True)
     for name in ('campaign', 'fit'):
         s = sub.add_parser(name, prog=f'identify_position {name}')
-        s.add_argument('--out', default=str(SHIPPED), help='model YAML to write')
+        s.add_argument('--out', default=str(SHIPPED_HOVER_MODEL), help='model YAML to write')
         s.add_argument('--report-dir', default='runs/identify_position',
                        help='figures and JSON of the fits')
         s.add_argument('--truth-attitude', default=True, action='store_true',

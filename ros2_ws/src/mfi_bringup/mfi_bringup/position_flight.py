@@ -118,14 +118,14 @@ def fly_batch_scenario(config: dict, seeds: Sequence[int], n_wingbeats: int | No
     from mfi_control.lqr import ControllerConfig, LqrController
     from mfi_control.model_file import load_model
     from mfi_control.position import PositionController, PositionFilter
+    from mfi_control.position_identify import SHIPPED_HOVER_MODEL
     from mfi_control.position_loop import fly_position
     from mfi_control.position_report import position_metrics, record_from_flight
     from mfi_sensors.mocap import MocapConfig
     from mfi_sensors.suite import SensorSuiteConfig
 
     p = controller_parameters(config)
-    path = model_file or p['model_file'] or (Path(__file__).resolve().parents[2] / 'mfi_control'
-                                             / 'config' / 'hover_model.yaml')
+    path = model_file or p['model_file'] or SHIPPED_HOVER_MODEL
     model = load_model(path)
     if model.translational is None:
         raise launcher.LaunchError(f'{path}: no translational model '

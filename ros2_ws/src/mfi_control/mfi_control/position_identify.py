@@ -39,10 +39,13 @@ from .position_model import (
 )
 from .trajectory import Trajectory
 
-__all__ = ['DEFAULT_DITHER', 'TranslationPlan', 'attitude_at_hover', 'hover_trim',
-           'identify_translational', 'load_translation_bag', 'translation_flights',
+__all__ = ['DEFAULT_DITHER', 'SHIPPED_HOVER_MODEL', 'TranslationPlan', 'attitude_at_hover',
+           'hover_trim', 'identify_translational', 'load_translation_bag', 'translation_flights',
            'validate_translational', 'write_hover_model']
 
+#: The position controller's shipped model (the source tree's copy, as fit_report.SHIPPED_MODEL:
+#: the workspace is built with --symlink-install).
+SHIPPED_HOVER_MODEL = Path(__file__).resolve().parents[1] / 'config' / 'hover_model.yaml'
 #: Dither of the translational campaign: +-3 Hz of frequency (+-0.48 m/s^2 of lift, 5x the
 #: closed loop's own frequency activity) and +-3 deg of tilt (+-0.5 m/s^2), held 10 wingbeats
 #: (longer than the attitude loop's response, ~8 wingbeats to 63%, so the tilt is reached).
