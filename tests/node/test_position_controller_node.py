@@ -29,6 +29,7 @@ from mfi_msgs.msg import (
     KinematicCommand,
     MocapWingbeat,
     OcelliReading,
+    PositionSetpoint,
 )
 
 pytestmark = pytest.mark.node
@@ -197,3 +198,22 @@ def test_latest_mode_fuses_poses_and_acts_on_the_readings_alone(context):
         executor.shutdown()
         peer.destroy_node()
         node.destroy_node()
+
+
+def test_position_setpoints_replace_the_trajectory_and_bad_ones_are_counted(context):
+    rig = Rig(context)
+    try:
+        pub = rig.peer.create_publisher(PositionSetpoint, topics.POSITION_SETPOINT,
+                                        qos.SETPOINT_QOS)
+        spin_until(rig.executor, lambda: pub.get_subscription_count() > 0, 'setpoint discovery')
+        pub.publish(conv.position_setpoint_msg(0, (0.1, -0.2, 0.5), yaw=0.3))
+        spin_until(rig.executor, lambda: rig.node.controller.reference(9.0).position_m[2] == 0.5,
+                   'setpoint taken')
+        bad = conv.position_setpoint_msg(0, (0.0, float('nan'), 0.5))
+        pub.publish(bad)
+        spin_until(rig.executor, lambda: rig.node.rejected_setpoints == 1, 'rejection')
+        ref = rig.node.controller.reference(9.0)
+        np.testing.assert_array_equal(ref.position_m, [0.1, -0.2, 0.5])
+        assert ref.yaw_rad == 0.3
+    finally:
+        rig.close()

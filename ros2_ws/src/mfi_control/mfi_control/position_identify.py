@@ -215,7 +215,8 @@ def load_translation_bag(path: str | Path, use_truth_attitude: bool = False
     try:
         rec = load_position_record(path)
     except (ValueError, KeyError) as err:
-        raise BagDatasetError(f'{path}: {err}') from err
+        text = str(err)
+        raise BagDatasetError(text if str(path) in text else f'{path}: {text}') from err
     att = rec.euler_rad if use_truth_attitude else rec.y[:, :3]
     ok = np.isfinite(rec.frequency_hz)
     if not ok.all():
