@@ -33,6 +33,7 @@ BAD_PARAMETER = {
     ('mfi_sensors', 'mocap_node'): ('latency_s:=2.0', ['latency_s', '[0, 1]']),
     ('mfi_control', 'excitation_node'): ('hold_wingbeats:=0', ['hold_wingbeats', '[1']),
     ('mfi_control', 'controller_node'): ('r_diag:=[1.0,2.0,0.0]', ['r_diag', '1e-12']),
+    ('mfi_control', 'position_controller_node'): ('max_tilt_rad:=2.0', ['max_tilt_rad', '[0.01']),
 }
 
 
