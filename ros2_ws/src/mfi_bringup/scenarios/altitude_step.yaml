@@ -13,7 +13,7 @@ nodes:
   plant:
     package: mfi_sim
     executable: plant_node
-    parameters: {frequency_hz: 122.72466193959667}  # the pre-flight hold at the hover trim
+    parameters: {frequency_hz: 123.11070135413674}  # the pre-flight hold at the hover trim
   ocelli: {package: mfi_sensors, executable: ocelli_node}
   compass: {package: mfi_sensors, executable: compass_node}
   halteres: {package: mfi_sensors, executable: halteres_node}

@@ -91,7 +91,7 @@ def fly_position(
     from mfi_sensors.mocap import Mocap
     from mfi_sensors.suite import SensorSuite, sensor_generator
     from mfi_sim.plant import BatchPlant
-    from mfi_sim.trim import hover_rate_offset
+    from mfi_sim.trim import hover_orbit, hover_rate_offset
 
     N, K = len(controllers), int(n_wingbeats)
     if K < 1 or N < 1:
@@ -108,12 +108,14 @@ def fly_position(
     e0 = np.broadcast_to(np.zeros(3) if euler0_rad is None else np.asarray(euler0_rad, float),
                          (N, 3))
     R0 = np.stack([matrix_from_euler(*e) for e in e0])
+    # Start on each insect's hover orbit, as plant_node does (6-DOF: rate and velocity).
     offsets = {}
     for c in configs:
         if c not in offsets:
-            offsets[c] = hover_rate_offset(c)
-    plant.reset(R0, np.stack([offsets[c] for c in configs]), thorax='steady', position_m=p0,
-                velocity_m_s=np.zeros((N, 3)))
+            offsets[c] = (hover_orbit(c) if c.flight.dof == '6dof'
+                          else (hover_rate_offset(c), np.zeros(3)))
+    plant.reset(R0, np.stack([offsets[c][0] for c in configs]), thorax='steady', position_m=p0,
+                velocity_m_s=np.stack([offsets[c][1] for c in configs]))
     suites = [SensorSuite(c) for c in sensor_configs]
     mocaps = [Mocap(c, sensor_generator(seed, 'mocap')) for c, seed in mocap_configs]
     out = {k: np.empty((N, K, *s)) for k, s in (
