@@ -178,7 +178,7 @@ def test_tilt_setpoint_steers_back_towards_the_reference(offset, index, sign):
     """x ahead of the reference: pitch down (a_x = +g pitch); y ahead: roll right (a_y =
     -g roll, roll > 0)."""
     c = _controller()
-    cmd = c.step(0.0, np.zeros(6), np.asarray(offset), np.zeros(3), 1 / 122.7)
+    cmd = c.step(0.0, np.zeros(6), np.asarray(offset), np.zeros(3), 1 / c.model.hover_frequency_hz)
     assert np.sign(cmd.attitude_setpoint_rad[index]) == sign
     assert abs(cmd.attitude_setpoint_rad[1 - index]) < abs(cmd.attitude_setpoint_rad[index])
 

@@ -1,5 +1,5 @@
 # Hover hold in free flight (issue 10, item 5): start at rest at (0, 0, 0.3) m on the hover trim,
-# hold the point 10 s (1,500 wingbeats at the hover frequency, 122.7 Hz) with the sensors' and the
+# hold the point 10 s (1,500 wingbeats at the hover frequency, 123.1 Hz) with the sensors' and the
 # motion capture's default noise (mocap 500 Hz, 0.1 mm, 4 ms latency). Scored on the truth: RMS and
 # peak 3-D position error after the first second. Plant in 6-DOF (plant.dof: 6dof).
 run:
