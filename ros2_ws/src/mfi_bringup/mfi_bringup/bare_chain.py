@@ -215,7 +215,8 @@ def _bare_classes():
         def __init__(self) -> None:
             import importlib
 
-            from mfi_bringup.recorder_node import DEFAULT_TOPICS, recording_qos, stream_qos
+            from mfi_bringup.node_params import DEFAULT_OPTIONAL, DEFAULT_TOPICS
+            from mfi_bringup.recorder_node import recording_qos, stream_qos
 
             def get_message(name: str):
                 pkg, _, cls = name.split('/')
@@ -224,8 +225,8 @@ def _bare_classes():
             super().__init__('recorder', parameter_overrides=sim_time('recorder'))
             subs = []
             for name in DEFAULT_TOPICS:
-                if name == topics.SETPOINT:
-                    continue  # optional topic, absent from an open-loop run
+                if name in DEFAULT_OPTIONAL:
+                    continue  # optional topics, absent from an open-loop run
                 cls = get_message(bags.type_for_topic(name))
                 subs.append(self.create_subscription(cls, name, lambda m: None,
                                                      recording_qos(stream_qos(name)), raw=True))

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import yaml as pyyaml
@@ -84,13 +84,42 @@ class _LibyamlDumper:
                                  default_flow_style=self.default_flow_style, sort_keys=False))
 
 
+class _SegmentCloseDumper(_LibyamlDumper):
+    """As _LibyamlDumper, but the whole document of the segment's own metadata.yaml is not
+    emitted: Writer.close writes it into the open segment's folder, which _close_segment deletes
+    unread right after (the bag's metadata.yaml is ours). The copy in the .mcap's metadata record
+    (the inner rosbag2_bagfile_information) is emitted as before. It was half of the YAML per
+    segment, ~3% of the composed graph's CPU (docs/performance.md)."""
+
+    def dump(self, data: Any, stream: Any) -> None:
+        if isinstance(data, dict) and list(data) == ['rosbag2_bagfile_information']:
+            return
+        super().dump(data, stream)
+
+
+class _QosDumper(_LibyamlDumper):
+    """As _LibyamlDumper, for Writer.add_connection's offered QoS: the same few profiles at every
+    segment and topic, so each text is emitted once (keyed by the profiles' repr)."""
+
+    _texts: ClassVar[dict[str, str]] = {}
+
+    def dump(self, data: Any, stream: Any) -> None:
+        key = repr(data)
+        text = self._texts.get(key)
+        if text is None:
+            text = self._texts[key] = pyyaml.dump(
+                data, Dumper=_YamlDumper, default_flow_style=self.default_flow_style,
+                sort_keys=False)
+        stream.write(text)
+
+
 @contextlib.contextmanager
-def _fast_rosbags_metadata():
+def _fast_rosbags_metadata(dumper: type = _LibyamlDumper):
     """Within the block, rosbags' writer emits its YAML (metadata, offered QoS) with libyaml."""
     import rosbags.rosbag2.writer as writer_module
 
     saved = writer_module.YAML
-    writer_module.YAML = _LibyamlDumper
+    writer_module.YAML = dumper
     try:
         yield
     finally:
@@ -356,7 +385,7 @@ class BagWriter:
         # The definition and hash once per type, not per segment (generating them took ~9 ms per
         # topic and segment, docs/performance.md).
         msgdef, rihs01 = self._definition(topic.msgtype)
-        with _fast_rosbags_metadata():
+        with _fast_rosbags_metadata(_QosDumper):
             seg.conns[topic.name] = seg.writer.add_connection(
                 topic.name, topic.msgtype, msgdef=msgdef, rihs01=rihs01,
                 offered_qos_profiles=topic.qos)
@@ -365,7 +394,7 @@ class BagWriter:
     def _close_segment(self, grid: int) -> None:
         seg = self._open.pop(grid)
         writer = seg.writer
-        with _fast_rosbags_metadata():
+        with _fast_rosbags_metadata(_SegmentCloseDumper):
             writer.close()
         if seg.count:
             index = len(self.segments)

@@ -98,6 +98,11 @@ class PlantNode(Node):
             KinematicCommand, topics.COMMAND, self._on_command, qos.WINGBEAT_QOS)
         self.watch = SensorWatch(self, self.stepper.reading, self.watch_topics)
         self._last_wingbeat_msg: PlantWingbeat | None = None  # what a repeat publishes
+        # One message per stream, filled in place every wingbeat (publish serializes at once):
+        # building them was a sixth of the plant's Python time (docs/performance.md).
+        self._wingbeat_out, self._thorax_out = PlantWingbeat(), ThoraxWingbeat()
+        self._truth_out = (TruthState(), PoseStamped(), TwistStamped())
+        self._clock_out = ClockMsg()
         self.create_service(ResetPlant, topics.RESET, self._on_reset)
         # Before the hold: the sensors' input needs a subscriber, the others what is expected.
         self.barrier = ReadyBarrier(self, self.wait_for, [(self.wingbeat_pub, 1)] + [
@@ -197,12 +202,13 @@ class PlantNode(Node):
             self.get_logger().info('flying: command 0 answered the hold (the loop is closed)')
         if self.publish_thorax:
             self.thorax_pub.publish(conv.thorax_msg(
-                k, self.end_ns, t_s, wb.thorax_input_uNm, wb.wing_angle_rad, self._desired(cmd)))
+                k, self.end_ns, t_s, wb.thorax_input_uNm, wb.wing_angle_rad, self._desired(cmd),
+                out=self._thorax_out))
         if self.publish_truth:
             msgs = conv.truth_msgs(
                 k, self.end_ns, np.concatenate([wb.mean_euler_rad, wb.mean_omega_rad_s]), wb.R[-1],
                 euler_from_matrix(wb.R[-1]), wb.omega_rad_s[-1], wb.mean_torque_body_Nm,
-                wb.mean_force_body_N)
+                wb.mean_force_body_N, out=self._truth_out)
             for pub, msg in zip(self._truth_pubs, msgs, strict=True):
                 pub.publish(msg)
 
@@ -216,9 +222,11 @@ class PlantNode(Node):
         """Publish PlantWingbeat k (the sensors' input: first) and /clock; the sample times [s]."""
         t_s = start_s + self._sample_phase / f
         self._last_wingbeat_msg = conv.plant_wingbeat_msg(
-            k, self.end_ns, f, start_s, t_s, R, omega, mean_euler, mean_omega)
+            k, self.end_ns, f, start_s, t_s, R, omega, mean_euler, mean_omega,
+            out=self._wingbeat_out)
         self.wingbeat_pub.publish(self._last_wingbeat_msg)
-        self.clock_pub.publish(ClockMsg(clock=conv.time_msg(self.end_ns)))
+        conv.set_time(self._clock_out.clock, self.end_ns)
+        self.clock_pub.publish(self._clock_out)
         return t_s
 
     def _finish(self, wingbeats: int) -> None:

@@ -48,6 +48,11 @@ def time_msg(ns: int) -> Time:
     return Time(sec=int(ns // NS_PER_S), nanosec=int(ns % NS_PER_S))
 
 
+def set_time(stamp: Time, ns: int) -> None:
+    """Set a Time in place from integer nanoseconds (as time_msg; no new message)."""
+    stamp.sec, stamp.nanosec = divmod(int(ns), NS_PER_S)
+
+
 def time_ns(stamp: Time) -> int:
     return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
 
@@ -72,7 +77,7 @@ def _vec(a) -> np.ndarray:
 
 def command_msg(index: int, params, frequency_hz: float, start_ns: int) -> KinematicCommand:
     msg = KinematicCommand()
-    msg.header.stamp = time_msg(start_ns)
+    set_time(msg.header.stamp, start_ns)
     msg.wingbeat_index = int(index)
     msg.gamma, msg.alpha_l, msg.alpha_r = (float(v) for v in params)
     msg.frequency_hz = float(frequency_hz)
@@ -106,9 +111,12 @@ class WingbeatSamples:
 
 def plant_wingbeat_msg(index: int, end_ns: int, frequency_hz: float, start_s: float,
                        t_s: np.ndarray, R: np.ndarray, omega_rad_s: np.ndarray,
-                       mean_euler: np.ndarray, mean_omega: np.ndarray) -> PlantWingbeat:
-    msg = PlantWingbeat()
-    msg.header.stamp = time_msg(end_ns)
+                       mean_euler: np.ndarray, mean_omega: np.ndarray,
+                       out: PlantWingbeat | None = None) -> PlantWingbeat:
+    """`out`: a message to fill in place (a publisher's own, reused every wingbeat: building a
+    message costs more than its fields; publish serializes it at once)."""
+    msg = out if out is not None else PlantWingbeat()
+    set_time(msg.header.stamp, end_ns)
     msg.header.frame_id = FIXED_FRAME
     msg.wingbeat_index = int(index)
     msg.frequency_hz = float(frequency_hz)
@@ -185,10 +193,12 @@ def pose_samples_from_msg(msg: PlantWingbeat) -> PoseSamples:
 
 
 def thorax_msg(index: int, end_ns: int, t_s: np.ndarray, inputs_uNm: np.ndarray,
-               wing_angle_rad: np.ndarray, desired_rad: np.ndarray) -> ThoraxWingbeat:
-    """inputs (n, 2 wings, 2 actuators), angles (n, 2 wings, 2 [stroke, rotation])."""
-    msg = ThoraxWingbeat()
-    msg.header.stamp = time_msg(end_ns)
+               wing_angle_rad: np.ndarray, desired_rad: np.ndarray,
+               out: ThoraxWingbeat | None = None) -> ThoraxWingbeat:
+    """inputs (n, 2 wings, 2 actuators), angles (n, 2 wings, 2 [stroke, rotation]); `out` as in
+    plant_wingbeat_msg."""
+    msg = out if out is not None else ThoraxWingbeat()
+    set_time(msg.header.stamp, end_ns)
     msg.header.frame_id = BODY_FRAME
     msg.wingbeat_index = int(index)
     msg.num_samples = len(t_s)
@@ -196,7 +206,8 @@ def thorax_msg(index: int, end_ns: int, t_s: np.ndarray, inputs_uNm: np.ndarray,
     msg.thorax_input = _darray(inputs_uNm.reshape(-1))
     msg.wing_angle = _darray(wing_angle_rad.reshape(-1))
     msg.desired_wing_angle = _darray(desired_rad.reshape(-1))
-    msg.saturated = bool(np.any(np.abs(inputs_uNm) >= ThoraxWingbeat.INPUT_LIMIT_UNM - 1e-12))
+    msg.saturated = bool(np.abs(inputs_uNm).max(initial=0.0)
+                         >= ThoraxWingbeat.INPUT_LIMIT_UNM - 1e-12)
     return msg
 
 
@@ -229,12 +240,15 @@ def quaternion_from_matrix(R: np.ndarray) -> Quaternion:
 
 def truth_msgs(index: int, end_ns: int, mean_state: np.ndarray, R_end: np.ndarray,
                euler_end: np.ndarray, omega_end: np.ndarray, mean_torque: np.ndarray,
-               mean_force: np.ndarray) -> tuple[TruthState, PoseStamped, TwistStamped]:
-    """The truth of one wingbeat as TruthState and the standard pose and twist views."""
-    stamp = time_msg(end_ns)
+               mean_force: np.ndarray,
+               out: tuple[TruthState, PoseStamped, TwistStamped] | None = None,
+               ) -> tuple[TruthState, PoseStamped, TwistStamped]:
+    """The truth of one wingbeat as TruthState and the standard pose and twist views; `out` as
+    in plant_wingbeat_msg."""
     q = quaternion_from_matrix(R_end)
-    truth = TruthState()
-    truth.header.stamp = stamp
+    truth, pose, twist = out if out is not None else (TruthState(), PoseStamped(), TwistStamped())
+    for header in (truth.header, pose.header, twist.header):
+        set_time(header.stamp, end_ns)
     truth.header.frame_id = FIXED_FRAME
     truth.wingbeat_index = int(index)
     truth.mean_state = _vec(mean_state)
@@ -243,12 +257,8 @@ def truth_msgs(index: int, end_ns: int, mean_state: np.ndarray, R_end: np.ndarra
     truth.angular_velocity_end = _vec(omega_end)
     truth.mean_torque = _vec(mean_torque)
     truth.mean_force = _vec(mean_force)
-    pose = PoseStamped()
-    pose.header.stamp = stamp
     pose.header.frame_id = FIXED_FRAME
     pose.pose.orientation = q
-    twist = TwistStamped()
-    twist.header.stamp = stamp
     twist.header.frame_id = BODY_FRAME
     twist.twist.angular.x, twist.twist.angular.y, twist.twist.angular.z = (
         np.asarray(omega_end, dtype=float).tolist())
@@ -287,7 +297,7 @@ def mocap_wingbeat_msg(index: int, end_ns: int, t_ns, position: np.ndarray, R: n
                        velocity, velocity_valid: bool, dropped: int) -> MocapWingbeat:
     """The bundle of the m samples released in wingbeat `index` (m may be 0)."""
     msg = MocapWingbeat()
-    msg.header.stamp = time_msg(end_ns)
+    set_time(msg.header.stamp, end_ns)
     msg.header.frame_id = FIXED_FRAME
     msg.wingbeat_index = int(index)
     m = len(t_ns)
@@ -348,7 +358,7 @@ def pose_from_msg(msg: PoseStamped) -> tuple[int, np.ndarray, np.ndarray]:
 
 def ocelli_msg(index: int, end_ns: int, receptors, raw, roll_pitch) -> OcelliReading:
     msg = OcelliReading()
-    msg.header.stamp = time_msg(end_ns)
+    set_time(msg.header.stamp, end_ns)
     msg.header.frame_id = BODY_FRAME
     msg.wingbeat_index = int(index)
     msg.intensity = _vec(receptors)
@@ -359,7 +369,7 @@ def ocelli_msg(index: int, end_ns: int, receptors, raw, roll_pitch) -> OcelliRea
 
 def compass_msg(index: int, end_ns: int, raw: float, yaw: float) -> CompassReading:
     msg = CompassReading()
-    msg.header.stamp = time_msg(end_ns)
+    set_time(msg.header.stamp, end_ns)
     msg.header.frame_id = BODY_FRAME
     msg.wingbeat_index = int(index)
     msg.strain_signal = float(raw)
@@ -369,7 +379,7 @@ def compass_msg(index: int, end_ns: int, raw: float, yaw: float) -> CompassReadi
 
 def halteres_msg(index: int, end_ns: int, raw, rates) -> HalteresReading:
     msg = HalteresReading()
-    msg.header.stamp = time_msg(end_ns)
+    set_time(msg.header.stamp, end_ns)
     msg.header.frame_id = BODY_FRAME
     msg.wingbeat_index = int(index)
     msg.raw = _vec(raw)

@@ -43,6 +43,7 @@ import os
 import signal
 import sys
 import threading
+import time
 import traceback
 from collections.abc import Callable
 from types import FrameType
@@ -58,6 +59,9 @@ from mfi_common.ros.params import reject_undeclared, ros_args_error
 #: spin_once timeout [s]: bounds the reaction time to a stop request without busy-waiting (a stop
 #: of the graph passes through up to three such waits: plant, nodes, recorder).
 SPIN_TIMEOUT_S = 0.02
+#: How often the spin loop checks that the context is still up [s, monotonic]: a few callbacks'
+#: worth at the graph's speed, far below any stop deadline.
+CHECK_PERIOD_S = 0.002
 #: Exit status for a configuration error (like a command-line usage error).
 EXIT_CONFIG_ERROR = 2
 #: Exit status of a node that crashed while spinning (as Python's for an uncaught exception).
@@ -194,8 +198,17 @@ def spin_nodes(nodes: list[Node], executor=None, stop: StopRequest | None = None
         for node in nodes:
             executor.add_node(node)
         mark('spin')
-        while rclpy.ok(context=executor.context) and not (stop and stop.requested):
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+        context, spin_once = executor.context, executor.spin_once
+        next_check = 0.0
+        while not (stop and stop.requested):
+            # rclpy.ok (a lock and the context's handle) at most every CHECK_PERIOD_S: once per
+            # callback it was a few % of a composed graph's CPU (~23 callbacks a wingbeat).
+            now = time.monotonic()
+            if now >= next_check:
+                if not rclpy.ok(context=context):
+                    break
+                next_check = now + CHECK_PERIOD_S
+            spin_once(timeout_sec=SPIN_TIMEOUT_S)
             for node in nodes:
                 code = getattr(node, 'done_code', None)
                 if code is not None:
