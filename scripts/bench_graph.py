@@ -22,7 +22,7 @@ Measures, in one run of this script (mfi_bringup.graph_speed, mfi_bringup.bare_c
 
 Speed is steady state: every plant (real or bare) logs its wingbeats per wall second over the
 second half of the flight. Real time is the 150 Hz wingbeat. Targets (2-core machine): (a) >= 750
-wingbeats/s (5x) and within 1.3x of (b); (c) >= 3750 wingbeats/s (25x).
+wingbeats/s (5x) and within 1.3x of (b); (c) >= 3750 wingbeats/s (25x) and >= 50% of (d).
 """
 
 from __future__ import annotations
@@ -38,6 +38,8 @@ from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 TARGET_GRAPH = 750.0
 TARGET_COMPOSED = 3750.0
 TARGET_RATIO = 1.3
+#: Issue 12 item 4: the composed graph's speed as a share of the composed bare chain's.
+TARGET_COMPOSED_SHARE = 0.5
 #: Issue 12 targets [s]: launcher start to the hold, to wingbeat 0; last wingbeat to all gone.
 TARGET_HOLD_S, TARGET_FIRST_S, TARGET_STOP_S = 1.5, 2.0, 0.5
 #: Issue 12 item 5: paced p99 latency [ms], and no late command.
@@ -125,6 +127,11 @@ def main(argv: list[str] | None = None) -> int:
         print(_line('(c) full graph, composed process', r['composed'], TARGET_COMPOSED))
     if 'bare_composed' in r:
         print(_line('(d) bare chain, composed (floor of c)', r['bare_composed']))
+    if 'composed' in r and 'bare_composed' in r:
+        share = r['composed'] / r['bare_composed']
+        print(f'{"ratio (c)/(d)":38s} {share:8.0%} (target >= {TARGET_COMPOSED_SHARE:.0%}: '
+              f'{"met" if share >= TARGET_COMPOSED_SHARE else "NOT met"})')
+    print(f'load average {os.getloadavg()[0]:.2f} at the end')
     for k in only:
         print(f'  {k} samples: {", ".join(f"{v:.0f}" for v in r[k + "_samples"])}')
     return 0

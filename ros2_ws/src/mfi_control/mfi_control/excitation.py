@@ -160,8 +160,18 @@ class RandomExcitation:
         self.stream = int(stream)
         self._amplitude = np.asarray(self.config.amplitude)
         self._offset = np.asarray(self.config.offset)
+        self._last_block: tuple[int, np.ndarray] | None = None
 
     def _block(self, j: int) -> np.ndarray:
+        """Block j's command; the last one is kept, as a block holds for hold_wingbeats and a
+        new Generator per wingbeat was most of the excitation node's own time."""
+        if self._last_block is not None and self._last_block[0] == j:
+            return self._last_block[1].copy()
+        u = self._draw_block(j)
+        self._last_block = (j, u)
+        return u.copy()
+
+    def _draw_block(self, j: int) -> np.ndarray:
         rng = np.random.default_rng([self.config.seed, self.stream, j])
         dist = self.config.distribution
         if dist == 'uniform':

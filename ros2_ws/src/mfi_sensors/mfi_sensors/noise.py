@@ -15,6 +15,7 @@ independent generator per sensor from its seed), so a run is repeatable.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,6 +88,14 @@ class NoiseModel:
                     f'got {n} values'
                 )
 
+    @functools.cached_property
+    def _channels(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+        """(std, bias, scale_error) as arrays and whether any std > 0: built once per model,
+        not at every wingbeat's apply (the model is frozen)."""
+        std = np.asarray(_as_channels('std', self.std))
+        return (std, np.asarray(_as_channels('bias', self.bias)),
+                np.asarray(_as_channels('scale_error', self.scale_error)), bool(np.any(std > 0.0)))
+
     def apply(
         self,
         signal: ArrayLike,
@@ -111,11 +120,9 @@ class NoiseModel:
         """
         x = np.asarray(signal, dtype=float)
         unit_arr = np.asarray(unit, dtype=float)
-        std = np.asarray(_as_channels('std', self.std))
-        bias = np.asarray(_as_channels('bias', self.bias))
-        scale = np.asarray(_as_channels('scale_error', self.scale_error))
+        std, bias, scale, noisy = self._channels
         out = (1.0 + scale) * x + unit_arr * bias
-        if np.any(std > 0.0):
+        if noisy:
             if rng is None:
                 raise SensorConfigError('noise.std > 0 needs a numpy Generator, got rng=None')
             out = out + unit_arr * std * rng.standard_normal(x.shape)
