@@ -48,6 +48,11 @@ def time_msg(ns: int) -> Time:
     return Time(sec=int(ns // NS_PER_S), nanosec=int(ns % NS_PER_S))
 
 
+def set_time(stamp: Time, ns: int) -> None:
+    """Set a Time in place from integer nanoseconds (as time_msg; no new message)."""
+    stamp.sec, stamp.nanosec = divmod(int(ns), NS_PER_S)
+
+
 def time_ns(stamp: Time) -> int:
     return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
 
@@ -72,7 +77,7 @@ def _vec(a) -> np.ndarray:
 
 def command_msg(index: int, params, frequency_hz: float, start_ns: int) -> KinematicCommand:
     msg = KinematicCommand()
-    msg.header.stamp = time_msg(start_ns)
+    set_time(msg.header.stamp, start_ns)
     msg.wingbeat_index = int(index)
     msg.gamma, msg.alpha_l, msg.alpha_r = (float(v) for v in params)
     msg.frequency_hz = float(frequency_hz)
@@ -110,11 +115,14 @@ def plant_wingbeat_msg(index: int, end_ns: int, frequency_hz: float, start_s: fl
                        t_s: np.ndarray, R: np.ndarray, omega_rad_s: np.ndarray,
                        mean_euler: np.ndarray, mean_omega: np.ndarray,
                        position_m: np.ndarray | None = None,
-                       velocity_m_s: np.ndarray | None = None) -> PlantWingbeat:
+                       velocity_m_s: np.ndarray | None = None,
+                       out: PlantWingbeat | None = None) -> PlantWingbeat:
     """PlantWingbeat of one wingbeat's samples; position (n, 3) [m] and velocity (n, 3) [m/s]
-    in the fixed frame (None: the origin and zero, the attitude plant at rest)."""
-    msg = PlantWingbeat()
-    msg.header.stamp = time_msg(end_ns)
+    in the fixed frame (None: the origin and zero, the attitude plant at rest). `out`: a message
+    to fill in place (a publisher's own, reused every wingbeat: building a message costs more
+    than its fields; publish serializes it at once)."""
+    msg = out if out is not None else PlantWingbeat()
+    set_time(msg.header.stamp, end_ns)
     msg.header.frame_id = FIXED_FRAME
     msg.wingbeat_index = int(index)
     msg.frequency_hz = float(frequency_hz)
@@ -208,10 +216,12 @@ def pose_samples_from_msg(msg: PlantWingbeat) -> PoseSamples:
 
 
 def thorax_msg(index: int, end_ns: int, t_s: np.ndarray, inputs_uNm: np.ndarray,
-               wing_angle_rad: np.ndarray, desired_rad: np.ndarray) -> ThoraxWingbeat:
-    """inputs (n, 2 wings, 2 actuators), angles (n, 2 wings, 2 [stroke, rotation])."""
-    msg = ThoraxWingbeat()
-    msg.header.stamp = time_msg(end_ns)
+               wing_angle_rad: np.ndarray, desired_rad: np.ndarray,
+               out: ThoraxWingbeat | None = None) -> ThoraxWingbeat:
+    """inputs (n, 2 wings, 2 actuators), angles (n, 2 wings, 2 [stroke, rotation]); `out` as in
+    plant_wingbeat_msg."""
+    msg = out if out is not None else ThoraxWingbeat()
+    set_time(msg.header.stamp, end_ns)
     msg.header.frame_id = BODY_FRAME
     msg.wingbeat_index = int(index)
     msg.num_samples = len(t_s)
@@ -219,7 +229,8 @@ def thorax_msg(index: int, end_ns: int, t_s: np.ndarray, inputs_uNm: np.ndarray,
     msg.thorax_input = _darray(inputs_uNm.reshape(-1))
     msg.wing_angle = _darray(wing_angle_rad.reshape(-1))
     msg.desired_wing_angle = _darray(desired_rad.reshape(-1))
-    msg.saturated = bool(np.any(np.abs(inputs_uNm) >= ThoraxWingbeat.INPUT_LIMIT_UNM - 1e-12))
+    msg.saturated = bool(np.abs(inputs_uNm).max(initial=0.0)
+                         >= ThoraxWingbeat.INPUT_LIMIT_UNM - 1e-12)
     return msg
 
 
@@ -255,8 +266,10 @@ def truth_msgs(index: int, end_ns: int, mean_state: np.ndarray, R_end: np.ndarra
                mean_force: np.ndarray, position_end: np.ndarray | None = None,
                velocity_end: np.ndarray | None = None, mean_position: np.ndarray | None = None,
                mean_velocity: np.ndarray | None = None,
+               out: tuple[TruthState, PoseStamped, TwistStamped] | None = None,
                ) -> tuple[TruthState, PoseStamped, TwistStamped]:
-    """The truth of one wingbeat as TruthState and the standard pose and twist views.
+    """The truth of one wingbeat as TruthState and the standard pose and twist views; `out` as
+    in plant_wingbeat_msg.
 
     Position and velocity [m, m/s; fixed frame] default to zero (an attitude plant at the
     origin). The pose carries the end position and orientation (fixed frame); the twist is in
@@ -265,10 +278,10 @@ def truth_msgs(index: int, end_ns: int, mean_state: np.ndarray, R_end: np.ndarra
     zero = np.zeros(3)
     p_end, v_end = (zero if x is None else np.asarray(x, dtype=float)
                     for x in (position_end, velocity_end))
-    stamp = time_msg(end_ns)
     q = quaternion_from_matrix(R_end)
-    truth = TruthState()
-    truth.header.stamp = stamp
+    truth, pose, twist = out if out is not None else (TruthState(), PoseStamped(), TwistStamped())
+    for header in (truth.header, pose.header, twist.header):
+        set_time(header.stamp, end_ns)
     truth.header.frame_id = FIXED_FRAME
     truth.wingbeat_index = int(index)
     truth.mean_state = _vec(mean_state)
@@ -281,13 +294,9 @@ def truth_msgs(index: int, end_ns: int, mean_state: np.ndarray, R_end: np.ndarra
     truth.velocity_end = _vec(v_end)
     truth.mean_position = _vec(zero if mean_position is None else mean_position)
     truth.mean_velocity = _vec(zero if mean_velocity is None else mean_velocity)
-    pose = PoseStamped()
-    pose.header.stamp = stamp
     pose.header.frame_id = FIXED_FRAME
     pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = p_end.tolist()
     pose.pose.orientation = q
-    twist = TwistStamped()
-    twist.header.stamp = stamp
     twist.header.frame_id = BODY_FRAME
     twist.twist.angular.x, twist.twist.angular.y, twist.twist.angular.z = (
         np.asarray(omega_end, dtype=float).tolist())
@@ -328,7 +337,7 @@ def mocap_wingbeat_msg(index: int, end_ns: int, t_ns, position: np.ndarray, R: n
                        velocity, velocity_valid: bool, dropped: int) -> MocapWingbeat:
     """The bundle of the m samples released in wingbeat `index` (m may be 0)."""
     msg = MocapWingbeat()
-    msg.header.stamp = time_msg(end_ns)
+    set_time(msg.header.stamp, end_ns)
     msg.header.frame_id = FIXED_FRAME
     msg.wingbeat_index = int(index)
     m = len(t_ns)
@@ -389,7 +398,7 @@ def pose_from_msg(msg: PoseStamped) -> tuple[int, np.ndarray, np.ndarray]:
 
 def ocelli_msg(index: int, end_ns: int, receptors, raw, roll_pitch) -> OcelliReading:
     msg = OcelliReading()
-    msg.header.stamp = time_msg(end_ns)
+    set_time(msg.header.stamp, end_ns)
     msg.header.frame_id = BODY_FRAME
     msg.wingbeat_index = int(index)
     msg.intensity = _vec(receptors)
@@ -400,7 +409,7 @@ def ocelli_msg(index: int, end_ns: int, receptors, raw, roll_pitch) -> OcelliRea
 
 def compass_msg(index: int, end_ns: int, raw: float, yaw: float) -> CompassReading:
     msg = CompassReading()
-    msg.header.stamp = time_msg(end_ns)
+    set_time(msg.header.stamp, end_ns)
     msg.header.frame_id = BODY_FRAME
     msg.wingbeat_index = int(index)
     msg.strain_signal = float(raw)
@@ -410,7 +419,7 @@ def compass_msg(index: int, end_ns: int, raw: float, yaw: float) -> CompassReadi
 
 def halteres_msg(index: int, end_ns: int, raw, rates) -> HalteresReading:
     msg = HalteresReading()
-    msg.header.stamp = time_msg(end_ns)
+    set_time(msg.header.stamp, end_ns)
     msg.header.frame_id = BODY_FRAME
     msg.wingbeat_index = int(index)
     msg.raw = _vec(raw)
