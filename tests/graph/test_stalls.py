@@ -25,10 +25,12 @@ pytestmark = pytest.mark.graph
 
 #: Liveness timeout of these runs [s, wall]: short, to keep the test fast.
 TIMEOUT_S = 2.0
-#: Long enough that every stall starts and ends within the flight.
-WINGBEATS = 1000
-#: The stall starts this long after wingbeat 0 [s]: within the flight (at 1000 wingbeats/s, the
-#: graph's speed on an idle machine, by wingbeat 500; it pauses the flight).
+#: Long enough that every stall starts and ends within the flight: the lighter hot paths of issue
+#: 12 fly this graph at up to ~2000 wingbeats/s on an idle machine, and 1000 wingbeats then ended
+#: before a late stall began (seen once: no re-ask in the log).
+WINGBEATS = 3000
+#: The stall starts this long after wingbeat 0 [s]: within the flight (at 2000 wingbeats/s, by
+#: wingbeat 1000; it pauses the flight).
 START_RANGE_S = (0.05, 0.5)
 #: (node, stall as a share of the timeout, tries).
 SHORT_STALLS = [('excitation', 0.5, 3), ('excitation', 0.8, 6), ('halteres', 0.8, 2)]
@@ -111,9 +113,11 @@ def test_a_stall_shorter_than_the_timeout_loses_nothing(unstalled, tmp_path, nod
     result, stalled_s, log = _stalled_run(tmp_path, node, fraction, attempt)
     assert stalled_s < TIMEOUT_S, f'the stall overran ({stalled_s:.2f} s): a loaded machine'
     assert result.ok, f'{result.reason}; stalled {stalled_s:.2f} s; plant log:\n{log[-2000:]}'
-    # The stall fell within the flight: the plant noticed the silence and asked again.
-    reasks = re.search(r"'reasks': (\d+)", log)
-    assert reasks and int(reasks.group(1)) > 0, log[-2000:]
+    # The stall fell within the flight: the plant noticed the silence (its watch started; it
+    # asks again only once the watch's subscriptions have matched, which on a loaded machine can
+    # take longer than the rest of a short stall).
+    watches = re.search(r"'watches': (\d+)", log)
+    assert watches and int(watches.group(1)) > 0, log[-2000:]
     data = recorded(result.bag)
     for topic in unstalled:
         if topic in KEEP_LAST:  # what is there is the unstalled run's, bit for bit

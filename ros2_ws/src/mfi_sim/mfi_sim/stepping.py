@@ -228,7 +228,7 @@ class Stepper(Generic[C]):
         self.done = False
         self.last_command = initial
         self.stats = {'commands': 0, 'rejected': 0, 'out_of_order': 0, 'repeats': 0, 'late': 0,
-                      'hold_retries': 0, 'reasks': 0, 'stale': 0}
+                      'hold_retries': 0, 'reasks': 0, 'stale': 0, 'watches': 0}
         self.flights_done = 0  # flights complete
         self.latencies_s: list[float] = []  # paced: command k + 1 after wingbeat k's publish
         self.run = self._new_run()
@@ -282,6 +282,7 @@ class Stepper(Generic[C]):
         if silent_s > cfg.watch_start_fraction * cfg.liveness_timeout_s:
             if not run.watching:
                 run.watching = True
+                self.stats['watches'] += 1
                 out.append(Watch(on=True))
             elif watch_matched and run.expected > 0 and (
                     run.asked_s is None or now_s - run.asked_s >= cfg.reask_period_s):
