@@ -4,6 +4,7 @@ random process; a non-finite reading is rejected and counted."""
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import numpy as np
@@ -27,11 +28,12 @@ SEED = 5
 AMPLITUDE = [0.3, 0.2, 0.1]
 
 
-@pytest.fixture
-def graph():
+@contextlib.contextmanager
+def _excitation_graph(overrides: list[Parameter]):
+    """An excitation node with `overrides`, a test node publishing the three readings and
+    recording the commands, matched: (executor, node, publishers by topic, commands)."""
     with private_graph() as (ctx, executor):
-        node = ExcitationNode(context=ctx, parameter_overrides=[
-            Parameter('seed', value=SEED), Parameter('amplitude', value=AMPLITUDE)])
+        node = ExcitationNode(context=ctx, parameter_overrides=overrides)
         test = rclpy.create_node('excitation_test', context=ctx)
         commands = []
         sub = test.create_subscription(KinematicCommand, topics.COMMAND, commands.append,
@@ -47,6 +49,13 @@ def graph():
         finally:
             node.destroy_node()
             test.destroy_node()
+
+
+@pytest.fixture
+def graph():
+    with _excitation_graph([Parameter('seed', value=SEED),
+                            Parameter('amplitude', value=AMPLITUDE)]) as g:
+        yield g
 
 
 def _readings(k: int, value: float = 0.0) -> dict:
@@ -99,39 +108,25 @@ def test_each_flight_flies_its_own_schedule_and_no_reading_crosses_flights() -> 
     reset) draws from the n-th schedule; an incomplete set of flight 0 (wingbeat 1 without its
     ocelli reading) is not completed by flight 1's ocelli reading of wingbeat 1."""
     rows = [[0.0, 0.1, 0.0, 0.0, 2.0, 0.2, 0.0, 0.0], [0.0, -0.3, 0.1, 0.1]]
-    with private_graph() as (ctx, executor):
-        node = ExcitationNode(context=ctx, parameter_overrides=[
+    with _excitation_graph([
             Parameter('kind', value='schedule'),
             Parameter('schedule', value=[v for r in rows for v in r]),
-            Parameter('schedule_flights', value=[len(r) // 4 for r in rows])])
-        test = rclpy.create_node('excitation_test', context=ctx)
-        commands = []
-        sub = test.create_subscription(KinematicCommand, topics.COMMAND, commands.append,
-                                       qos.WINGBEAT_QOS)
-        pubs = {t: test.create_publisher(c, t, qos.WINGBEAT_QOS) for t, c in (
-            (topics.OCELLI, OcelliReading), (topics.COMPASS, CompassReading),
-            (topics.HALTERES, HalteresReading))}
-        executor.add_node(node)
-        executor.add_node(test)
-        spin_until(executor, matched(sub, *pubs.values()), 'endpoints')
+            Parameter('schedule_flights', value=[len(r) // 4 for r in rows])]) as (
+            executor, node, pubs, commands):
 
         def send(k: int, skip: tuple[str, ...] = ()) -> None:
             for topic, msg in _readings(k).items():
                 if topic not in skip:
                     pubs[topic].publish(msg)
 
-        try:
-            for k in range(-1, 3):  # flight 0; wingbeat 1 without its ocelli reading
-                send(k, (topics.OCELLI,) if k == 1 else ())
-            spin_until(executor, lambda: len(commands) == 3, 'flight 0: commands 0, 1, 3')
-            send(-1)  # flight 1: the hold after the reset
-            spin_until(executor, lambda: len(commands) == 4, 'flight 1: command 0')
-            send(1, (topics.COMPASS, topics.HALTERES))  # mixed with flight 0's: a command 2
-            send(4)
-            spin_until(executor, lambda: len(commands) == 5, 'flight 1: command 5')
-        finally:
-            node.destroy_node()
-            test.destroy_node()
+        for k in range(-1, 3):  # flight 0; wingbeat 1 without its ocelli reading
+            send(k, (topics.OCELLI,) if k == 1 else ())
+        spin_until(executor, lambda: len(commands) == 3, 'flight 0: commands 0, 1, 3')
+        send(-1)  # flight 1: the hold after the reset
+        spin_until(executor, lambda: len(commands) == 4, 'flight 1: command 0')
+        send(1, (topics.COMPASS, topics.HALTERES))  # mixed with flight 0's: a command 2
+        send(4)
+        spin_until(executor, lambda: len(commands) == 5, 'flight 1: command 5')
     got = [(c.wingbeat_index, round(c.gamma, 6)) for c in commands]
     assert got == [(0, 0.1), (1, 0.1), (3, 0.2), (0, -0.3), (5, -0.3)]
     assert node.sync.flight == 1
