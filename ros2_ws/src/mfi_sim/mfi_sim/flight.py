@@ -35,13 +35,13 @@ from .plant import (
     KERNEL_SOURCES,
     MS_PER_S,
     TWO_PI,
-    _accel,
-    _inputs,
     _rkmk4_inline,
     _turn_angle,
     _wrap_pi,
     flush_stale_kernel_cache,
     input_gains,
+    thorax_advance,
+    thorax_start,
     thorax_step_matrix,
 )
 
@@ -92,6 +92,16 @@ def _air_velocity_body(R, vx, vy, vz, wind):
     )
 
 
+
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def _keep_wing_sample(WS, j, xs, acc):
+    """Sample j of both wings' state and acceleration into WS (n + 1, 2, 6), for pass 2."""
+    for wing in range(2):
+        for m in range(4):
+            WS[j, wing, m] = xs[wing, m]
+        WS[j, wing, 4] = acc[wing, 0]
+        WS[j, wing, 5] = acc[wing, 1]
+
 @nb.njit(cache=True, fastmath=FASTMATH)
 def flight_kernel(
     R, W, X, Pos, Vel, cmd, basis, TH, EQ11, AC, hinge, J, Jinv, mass, grav, wind, SR, SW,
@@ -111,6 +121,7 @@ def flight_kernel(
     P = np.empty((4, 10))
     xs = np.empty((2, 4))
     u_prev = np.empty((2, 2))
+    acc = np.empty((2, 2))
     WS = np.empty((n + 1, 2, 6))  # wing state and acceleration per sample (thorax units)
     ld = np.empty(6)
     ld1 = np.empty(6)
@@ -134,35 +145,13 @@ def flight_kernel(
         input_gains(G, cmd[k, 0], cmd[k, 1], cmd[k, 2], om, EQ11, TH)
         thorax_step_matrix(TH, h_ms, P)
         # --- pass 1: thorax at the samples (state and acceleration kept) ---
-        for wing in range(2):
-            for m in range(4):
-                xs[wing, m] = X[k, wing, m]
-                WS[0, wing, m] = xs[wing, m]
-            u_prev[wing, 0], u_prev[wing, 1] = _inputs(G, wing, basis, 0, umax)
-            WS[0, wing, 4], WS[0, wing, 5] = _accel(
-                TH, xs[wing, 0], xs[wing, 1], xs[wing, 2], xs[wing, 3],
-                u_prev[wing, 0], u_prev[wing, 1],
-            )  # fmt: skip
+        thorax_start(TH, G, basis, umax, X[k], xs, u_prev, acc)
+        _keep_wing_sample(WS, 0, xs, acc)
         for i in range(n):
-            jm = 2 * i + 1
-            j1 = 2 * i + 2
-            for wing in range(2):
-                ub0, ub1 = _inputs(G, wing, basis, jm, umax)
-                uc0, uc1 = _inputs(G, wing, basis, j1, umax)
-                ua0, ua1 = u_prev[wing, 0], u_prev[wing, 1]
-                q0, q1, v0, v1 = xs[wing, 0], xs[wing, 1], xs[wing, 2], xs[wing, 3]
-                for m in range(4):
-                    xs[wing, m] = (
-                        (P[m, 0] * q0 + P[m, 1] * q1) + (P[m, 2] * v0 + P[m, 3] * v1)
-                        + (P[m, 4] * ua0 + P[m, 5] * ua1) + (P[m, 6] * ub0 + P[m, 7] * ub1)
-                        + (P[m, 8] * uc0 + P[m, 9] * uc1)
-                    )  # fmt: skip
-                    WS[i + 1, wing, m] = xs[wing, m]
-                WS[i + 1, wing, 4], WS[i + 1, wing, 5] = _accel(
-                    TH, xs[wing, 0], xs[wing, 1], xs[wing, 2], xs[wing, 3], uc0, uc1
-                )
-                u_prev[wing, 0], u_prev[wing, 1] = uc0, uc1
-                if record:
+            thorax_advance(TH, P, G, basis, umax, i, xs, u_prev, acc)
+            _keep_wing_sample(WS, i + 1, xs, acc)
+            if record:
+                for wing in range(2):
                     for m in range(2):
                         U_out[k, i, wing, m] = u_prev[wing, m]
                         Q_out[k, i, wing, m] = xs[wing, m]

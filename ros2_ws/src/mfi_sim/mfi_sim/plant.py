@@ -229,6 +229,44 @@ def thorax_step_matrix(TH, h, P):
             P[m, j] = r[m]
 
 
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def thorax_start(TH, G, basis, umax, X0, xs, u_prev, acc):
+    """Both wings' thorax at the wingbeat start: state xs (2, 4) from X0 (2, 4), the inputs of
+    sample 0 into u_prev (2, 2) [uNm] and the accelerations into acc (2, 2) (thorax units)."""
+    for wing in range(2):
+        for m in range(4):
+            xs[wing, m] = X0[wing, m]
+        u_prev[wing, 0], u_prev[wing, 1] = _inputs(G, wing, basis, 0, umax)
+        acc[wing, 0], acc[wing, 1] = _accel(
+            TH, xs[wing, 0], xs[wing, 1], xs[wing, 2], xs[wing, 3],
+            u_prev[wing, 0], u_prev[wing, 1],
+        )  # fmt: skip
+
+
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def thorax_advance(TH, P, G, basis, umax, i, xs, u_prev, acc):
+    """Both wings' thorax over fine step i (RK4 as the linear map P of
+    :func:`thorax_step_matrix`, inputs at the step's start, middle and end), in place: xs,
+    u_prev (the inputs at the step's end) and acc. One definition for both plant kernels."""
+    jm = 2 * i + 1
+    j1 = 2 * i + 2
+    for wing in range(2):
+        ub0, ub1 = _inputs(G, wing, basis, jm, umax)
+        uc0, uc1 = _inputs(G, wing, basis, j1, umax)
+        ua0, ua1 = u_prev[wing, 0], u_prev[wing, 1]
+        q0, q1, v0, v1 = xs[wing, 0], xs[wing, 1], xs[wing, 2], xs[wing, 3]
+        for m in range(4):
+            xs[wing, m] = (
+                (P[m, 0] * q0 + P[m, 1] * q1) + (P[m, 2] * v0 + P[m, 3] * v1)
+                + (P[m, 4] * ua0 + P[m, 5] * ua1) + (P[m, 6] * ub0 + P[m, 7] * ub1)
+                + (P[m, 8] * uc0 + P[m, 9] * uc1)
+            )  # fmt: skip
+        acc[wing, 0], acc[wing, 1] = _accel(
+            TH, xs[wing, 0], xs[wing, 1], xs[wing, 2], xs[wing, 3], uc0, uc1
+        )
+        u_prev[wing, 0], u_prev[wing, 1] = uc0, uc1
+
+
 @nb.njit(cache=True, fastmath=FASTMATH)
 def wingbeat_kernel(
     R, W, X, cmd, basis, TH, EQ11, AC, hinge, J, Jinv, record,
@@ -281,37 +319,14 @@ def wingbeat_kernel(
         input_gains(G, cmd[k, 0], cmd[k, 1], cmd[k, 2], om, EQ11, TH)
         thorax_step_matrix(TH, h_ms, P)
         # --- pass 1: thorax (RK4 as the linear map P) and aerodynamics at the samples ---
-        for wing in range(2):
-            for m in range(4):
-                xs[wing, m] = X[k, wing, m]
-            u_prev[wing, 0], u_prev[wing, 1] = _inputs(G, wing, basis, 0, umax)
-            acc[wing, 0], acc[wing, 1] = _accel(
-                TH, xs[wing, 0], xs[wing, 1], xs[wing, 2], xs[wing, 3],
-                u_prev[wing, 0], u_prev[wing, 1],
-            )  # fmt: skip
+        thorax_start(TH, G, basis, umax, X[k], xs, u_prev, acc)
         _wing_loads_both(xs, acc, AC, hinge, ld)
         for m in range(3):
             L[0, m] = ld[3 + m]
         s_t0 = s_t1 = s_t2 = 0.0
         s_f0 = s_f1 = s_f2 = 0.0
         for i in range(n):
-            jm = 2 * i + 1
-            j1 = 2 * i + 2
-            for wing in range(2):
-                ub0, ub1 = _inputs(G, wing, basis, jm, umax)
-                uc0, uc1 = _inputs(G, wing, basis, j1, umax)
-                ua0, ua1 = u_prev[wing, 0], u_prev[wing, 1]
-                q0, q1, v0, v1 = xs[wing, 0], xs[wing, 1], xs[wing, 2], xs[wing, 3]
-                for m in range(4):
-                    xs[wing, m] = (
-                        (P[m, 0] * q0 + P[m, 1] * q1) + (P[m, 2] * v0 + P[m, 3] * v1)
-                        + (P[m, 4] * ua0 + P[m, 5] * ua1) + (P[m, 6] * ub0 + P[m, 7] * ub1)
-                        + (P[m, 8] * uc0 + P[m, 9] * uc1)
-                    )  # fmt: skip
-                acc[wing, 0], acc[wing, 1] = _accel(
-                    TH, xs[wing, 0], xs[wing, 1], xs[wing, 2], xs[wing, 3], uc0, uc1
-                )
-                u_prev[wing, 0], u_prev[wing, 1] = uc0, uc1
+            thorax_advance(TH, P, G, basis, umax, i, xs, u_prev, acc)
             _wing_loads_both(xs, acc, AC, hinge, ld)
             for m in range(3):
                 L[i + 1, m] = ld[3 + m]
