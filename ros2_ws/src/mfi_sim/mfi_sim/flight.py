@@ -21,7 +21,6 @@ The wind is one vector per insect and wingbeat (evaluated at the wingbeat's star
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numba as nb
@@ -36,8 +35,8 @@ from .plant import (
     MS_PER_S,
     TWO_PI,
     _rkmk4_inline,
-    _turn_angle,
     _wrap_pi,
+    euler_unwrapped,
     flush_stale_kernel_cache,
     input_gains,
     thorax_advance,
@@ -122,6 +121,7 @@ def flight_kernel(
     xs = np.empty((2, 4))
     u_prev = np.empty((2, 2))
     acc = np.empty((2, 2))
+    eul = np.zeros(9)  # unwrapped Euler angles and directions (plant.euler_unwrapped)
     WS = np.empty((n + 1, 2, 6))  # wing state and acceleration per sample (thorax units)
     ld = np.empty(6)
     ld1 = np.empty(6)
@@ -173,8 +173,6 @@ def flight_kernel(
         f0z = Rk[2, 0] * ld[0] + Rk[2, 1] * ld[1] + Rk[2, 2] * ld[2]
         for m in range(N_MEANS):
             s[m] = 0.0
-        e0 = e1 = e2 = 0.0
-        pr_x = pr_y = pp_x = pp_y = py_x = py_y = 0.0
         for i in range(n):
             # predict: Euler step of the rate and velocity with the start loads
             a0, a1, a2 = _euler_rate(wk[0], wk[1], wk[2], ld[3], ld[4], ld[5], J, Jinv)
@@ -207,22 +205,10 @@ def flight_kernel(
             f0x, f0y, f0z = f1x, f1y, f1z
             for m in range(6):
                 ld[m] = ld1[m]
-            # Euler angles, unwrapped along the samples (as the attitude kernel)
-            r_x, r_y = Rk[2, 2], Rk[2, 1]
-            y_x, y_y = Rk[0, 0], Rk[1, 0]
-            p_x, p_y = math.sqrt(y_x * y_x + y_y * y_y), -Rk[2, 0]
-            if i == 0:
-                e0 = math.atan2(r_y, r_x)
-                e1 = math.atan2(p_y, p_x)
-                e2 = math.atan2(y_y, y_x)
-            else:
-                e0 += _turn_angle(r_x, r_y, pr_x, pr_y)
-                e1 += _turn_angle(p_x, p_y, pp_x, pp_y)
-                e2 += _turn_angle(y_x, y_y, py_x, py_y)
-            pr_x, pr_y, pp_x, pp_y, py_x, py_y = r_x, r_y, p_x, p_y, y_x, y_y
-            s[0] += e0
-            s[1] += e1
-            s[2] += e2
+            euler_unwrapped(Rk, i == 0, eul)  # as the attitude kernel
+            s[0] += eul[0]
+            s[1] += eul[1]
+            s[2] += eul[2]
             for m in range(3):
                 s[3 + m] += wk[m]
                 s[6 + m] += ld[3 + m]

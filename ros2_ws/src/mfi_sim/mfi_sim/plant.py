@@ -267,6 +267,29 @@ def thorax_advance(TH, P, G, basis, umax, i, xs, u_prev, acc):
         u_prev[wing, 0], u_prev[wing, 1] = uc0, uc1
 
 
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def euler_unwrapped(Rk, first, eul):
+    """Z-Y-X Euler angles of Rk, unwrapped along a wingbeat's samples, in place.
+
+    eul (9,): the angles (roll, pitch, yaw) [rad], then the last sample's (cos-like, sin-like)
+    direction of each. Roll from (R22, R21), pitch from (sqrt(R00^2 + R10^2), -R20) (= -asin R20
+    on SO(3)), yaw from (R00, R10); at the first sample by atan2, after it each angle advances by
+    the turn of its direction (one series, no atan2). One definition for both plant kernels.
+    """
+    r_x, r_y = Rk[2, 2], Rk[2, 1]
+    y_x, y_y = Rk[0, 0], Rk[1, 0]
+    p_x, p_y = math.sqrt(y_x * y_x + y_y * y_y), -Rk[2, 0]
+    if first:
+        eul[0] = math.atan2(r_y, r_x)
+        eul[1] = math.atan2(p_y, p_x)
+        eul[2] = math.atan2(y_y, y_x)
+    else:
+        eul[0] += _turn_angle(r_x, r_y, eul[3], eul[4])
+        eul[1] += _turn_angle(p_x, p_y, eul[5], eul[6])
+        eul[2] += _turn_angle(y_x, y_y, eul[7], eul[8])
+    eul[3], eul[4], eul[5], eul[6], eul[7], eul[8] = r_x, r_y, p_x, p_y, y_x, y_y
+
+
 @nb.njit(cache=True, fastmath=FASTMATH)
 def wingbeat_kernel(
     R, W, X, cmd, basis, TH, EQ11, AC, hinge, J, Jinv, record,
@@ -308,6 +331,7 @@ def wingbeat_kernel(
     Rk = np.empty((3, 3))
     wk = np.empty(3)
     u_prev = np.empty((2, 2))
+    eul = np.zeros(9)  # unwrapped Euler angles [rad] and the last directions (euler_unwrapped)
     for k in range(N):
         TH, AC, hinge = TH_all[k], AC_all[k], hinge_all[k]  # this insect's constants
         J, Jinv = J_all[k], Jinv_all[k]
@@ -350,8 +374,6 @@ def wingbeat_kernel(
             for j in range(3):
                 Rk[i, j] = R[k, i, j]
         s_e0 = s_e1 = s_e2 = 0.0
-        e0 = e1 = e2 = 0.0
-        pr_x = pr_y = pp_x = pp_y = py_x = py_y = 0.0
         s_w0 = s_w1 = s_w2 = 0.0
         for i in range(n):
             for m in range(3):
@@ -359,24 +381,10 @@ def wingbeat_kernel(
                 tau1[m] = L[i + 1, m]
                 taum[m] = 0.5 * (L[i, m] + L[i + 1, m])
             _rkmk4_inline(Rk, wk, tau0, taum, tau1, J, Jinv, h_s, E, Rtmp)
-            # Z-Y-X Euler angles, unwrapped along the samples: roll from (R22, R21), pitch from
-            # (sqrt(R00^2 + R10^2), -R20) (= -asin R20 on SO(3)), yaw from (R00, R10); after the
-            # first sample each one advances by the turn of its direction (one series, no atan2).
-            r_x, r_y = Rk[2, 2], Rk[2, 1]
-            y_x, y_y = Rk[0, 0], Rk[1, 0]
-            p_x, p_y = math.sqrt(y_x * y_x + y_y * y_y), -Rk[2, 0]
-            if i == 0:
-                e0 = math.atan2(r_y, r_x)
-                e1 = math.atan2(p_y, p_x)
-                e2 = math.atan2(y_y, y_x)
-            else:
-                e0 += _turn_angle(r_x, r_y, pr_x, pr_y)
-                e1 += _turn_angle(p_x, p_y, pp_x, pp_y)
-                e2 += _turn_angle(y_x, y_y, py_x, py_y)
-            pr_x, pr_y, pp_x, pp_y, py_x, py_y = r_x, r_y, p_x, p_y, y_x, y_y
-            s_e0 += e0
-            s_e1 += e1
-            s_e2 += e2
+            euler_unwrapped(Rk, i == 0, eul)
+            s_e0 += eul[0]
+            s_e1 += eul[1]
+            s_e2 += eul[2]
             s_w0 += wk[0]
             s_w1 += wk[1]
             s_w2 += wk[2]
