@@ -33,15 +33,13 @@ from .plant import (
     _TH_UMAX,
     KERNEL_SOURCES,
     MS_PER_S,
-    TWO_PI,
     _rkmk4_inline,
     _wrap_pi,
     euler_unwrapped,
     flush_stale_kernel_cache,
-    input_gains,
     thorax_advance,
     thorax_start,
-    thorax_step_matrix,
+    wingbeat_setup,
 )
 
 _wing_load_6dof_inline = nb.njit(inline='always', fastmath=FASTMATH)(_aero.wing_load_6dof.py_func)
@@ -138,12 +136,7 @@ def flight_kernel(
         J, Jinv = J_all[k], Jinv_all[k]
         SRk, SWk = SR[k], SW[k]
         umax = TH[_TH_UMAX]
-        f = cmd[k, 3]
-        om = TWO_PI * f / MS_PER_S  # rad/ms
-        h_ms = MS_PER_S / (f * n)
-        h = h_ms / MS_PER_S
-        input_gains(G, cmd[k, 0], cmd[k, 1], cmd[k, 2], om, EQ11, TH)
-        thorax_step_matrix(TH, h_ms, P)
+        h = wingbeat_setup(TH, cmd[k], n, EQ11, G, P) / MS_PER_S
         # --- pass 1: thorax at the samples (state and acceleration kept) ---
         thorax_start(TH, G, basis, umax, X[k], xs, u_prev, acc)
         _keep_wing_sample(WS, 0, xs, acc)

@@ -290,6 +290,19 @@ def euler_unwrapped(Rk, first, eul):
     eul[3], eul[4], eul[5], eul[6], eul[7], eul[8] = r_x, r_y, p_x, p_y, y_x, y_y
 
 
+@nb.njit(cache=True, inline='always', fastmath=FASTMATH)
+def wingbeat_setup(TH, cmd_k, n, EQ11, G, P):
+    """One insect's wingbeat constants from its command cmd_k (gamma, alpha_l, alpha_r,
+    frequency [Hz]) and n fine steps: the Eq. 11 input gains into G (2, 2, 5) and the thorax
+    step map into P (4, 10); returns the fine step [ms]. One definition for both kernels."""
+    f = cmd_k[3]
+    om = TWO_PI * f / MS_PER_S  # rad/ms
+    h_ms = MS_PER_S / (f * n)
+    input_gains(G, cmd_k[0], cmd_k[1], cmd_k[2], om, EQ11, TH)
+    thorax_step_matrix(TH, h_ms, P)
+    return h_ms
+
+
 @nb.njit(cache=True, fastmath=FASTMATH)
 def wingbeat_kernel(
     R, W, X, cmd, basis, TH, EQ11, AC, hinge, J, Jinv, record,
@@ -336,12 +349,7 @@ def wingbeat_kernel(
         TH, AC, hinge = TH_all[k], AC_all[k], hinge_all[k]  # this insect's constants
         J, Jinv = J_all[k], Jinv_all[k]
         umax = TH[_TH_UMAX]
-        f = cmd[k, 3]
-        om = TWO_PI * f / MS_PER_S  # rad/ms
-        h_ms = MS_PER_S / (f * n)
-        h_s = h_ms / MS_PER_S
-        input_gains(G, cmd[k, 0], cmd[k, 1], cmd[k, 2], om, EQ11, TH)
-        thorax_step_matrix(TH, h_ms, P)
+        h_s = wingbeat_setup(TH, cmd[k], n, EQ11, G, P) / MS_PER_S
         # --- pass 1: thorax (RK4 as the linear map P) and aerodynamics at the samples ---
         thorax_start(TH, G, basis, umax, X[k], xs, u_prev, acc)
         _wing_loads_both(xs, acc, AC, hinge, ld)
