@@ -7,7 +7,10 @@ command for wingbeat k+1. Setpoints arrive on mfi/setpoint; a non-finite setpoin
 logged and counted, and the last valid one is kept. Works the same against the plant (lockstep or
 paced) and against a hardware or bag-replay driver. A model identified at another wingbeat
 period than 1 / `frequency_hz` (the plant's frequency) is refused at start: exit 2 with one line
-naming the file, the model's period and the expected one.
+naming the file, the model's period and the expected one. With `command_period_wingbeats` N > 1
+the LQR is designed on the lifted N-wingbeat model (mfi_control.reduced_rate) and the command
+changes only at wingbeats whose index is a multiple of N; the node still answers every wingbeat,
+repeating the held command.
 """
 
 from __future__ import annotations
@@ -49,7 +52,9 @@ class ControllerNode(CommandSource):
         path, q, r = p['model_file'], p['q_diag'], p['r_diag']
         config = ControllerConfig(large_angle=p['large_angle'], frequency_hz=self.frequency_hz,
                                   integral_q_diag=tuple(p['integral_q_diag']),
-                                  integral_zone_rad=p['integral_zone_rad'])
+                                  integral_zone_rad=p['integral_zone_rad'],
+                                  command_period_wingbeats=p['command_period_wingbeats'],
+                                  period_estimate=p['period_estimate'])
         setpoint = [p[f'setpoint.{axis}'] for axis in ('roll', 'pitch', 'yaw')]
         model_path = path or default_model_path()
         model = load_model(model_path)
@@ -67,13 +72,16 @@ class ControllerNode(CommandSource):
                                f'{design.K}\nclosed-loop poles |z| = '
                                f'{np.sort(np.abs(design.poles))}; large_angle '
                                f'{config.large_angle}; integral gain K_i =\n'
-                               f'{self.controller.K_i}')
+                               f'{self.controller.K_i}; command every '
+                               f'{config.command_period_wingbeats} wingbeat(s)')
 
     def command(self, index: int, y: np.ndarray, readings: Readings) -> tuple[float, float, float]:
         # index is the wingbeat the command is for; y holds the readings of wingbeat index - 1.
         # 'tilt_recovery' also uses the ocelli's mean receptor intensity (cos of the tilt).
+        # command_period_wingbeats N > 1: a new command at indices that are multiples of N, the
+        # held one repeated in between (lockstep: the plant still gets one per wingbeat).
         intensity = np.asarray(readings['ocelli'].intensity, dtype=float)
-        return tuple(self.controller.step(y, ocelli_intensity=intensity))
+        return tuple(self.controller.step(y, ocelli_intensity=intensity, wingbeat_index=index))
 
     def _on_setpoint(self, msg: AttitudeSetpoint) -> None:
         ref = [msg.roll, msg.pitch, msg.yaw, *msg.angular_velocity]

@@ -177,6 +177,8 @@ def design_lqr(
     B: np.ndarray,
     Q: Sequence[float] | np.ndarray | None = None,
     R: Sequence[float] | np.ndarray | None = None,
+    *,
+    cross: np.ndarray | None = None,
 ) -> LqrDesign:
     """Discrete LQR minimising sum x'Qx + u'Ru (Eq. 13): S from the discrete algebraic Riccati
     equation (scipy.linalg.solve_discrete_are, as ``control.dlqr`` solves it without slycot),
@@ -191,6 +193,10 @@ def design_lqr(
         State weight, symmetric positive semidefinite (default :data:`DEFAULT_Q_DIAG` for n = 6).
     R : diagonal (m,) or matrix (m, m), optional
         Input weight, symmetric positive definite (default :data:`DEFAULT_R_DIAG` for m = 3).
+    cross : ndarray, shape (n, m), optional
+        Cross weight S of a cost sum x'Qx + 2 x'Su + u'Ru (the lifted cost of a held input,
+        mfi_control.reduced_rate): the DARE's ``s=`` and K = (R + B'PB)^-1 (B'PA + S'). None
+        (default): no cross term, the paper's cost, computed exactly as without this argument.
 
     Raises
     ------
@@ -208,8 +214,15 @@ def design_lqr(
     if np.min(np.linalg.eigvalsh(Rm)) <= 0.0:
         raise GainError('R: must be positive definite')
     try:
-        S = solve_discrete_are(A, B, Qm, Rm)
-        K = np.linalg.solve(Rm + B.T @ S @ B, B.T @ S @ A)
+        if cross is None:
+            S = solve_discrete_are(A, B, Qm, Rm)
+            K = np.linalg.solve(Rm + B.T @ S @ B, B.T @ S @ A)
+        else:
+            Sx = np.asarray(cross, dtype=float)
+            if Sx.shape != (n, m) or not np.all(np.isfinite(Sx)):
+                raise GainError(f'cross: expected finite ({n}, {m}), found {Sx.shape}')
+            S = solve_discrete_are(A, B, Qm, Rm, s=Sx)
+            K = np.linalg.solve(Rm + B.T @ S @ B, B.T @ S @ A + Sx.T)
     except (ValueError, np.linalg.LinAlgError) as exc:
         raise GainError(f'dlqr failed: {exc}') from exc
     K = np.asarray(K, dtype=float)
@@ -365,6 +378,13 @@ class ControllerConfig:
         documented setting.
     integral_zone_rad : float
         In (0, pi]: an angle's error is integrated only while its magnitude is below this.
+    command_period_wingbeats : int
+        N in 1..64: the command changes every N wingbeats and is held in between, designed on
+        the lifted N-wingbeat model (mfi_control.reduced_rate); default 1, the paper's law.
+        Integral action is not lifted: N > 1 with integral weights is refused.
+    period_estimate : str
+        N > 1: how the N readings of a period give the state at the boundary, 'last' (default)
+        or 'propagated_mean' (mfi_control.reduced_rate).
     """
 
     input_limit: float = INPUT_LIMIT
@@ -374,8 +394,17 @@ class ControllerConfig:
     frequency_hz: float = WINGBEAT_FREQUENCY_HZ
     integral_q_diag: tuple[float, float, float] = DEFAULT_INTEGRAL_Q_DIAG
     integral_zone_rad: float = DEFAULT_INTEGRAL_ZONE_RAD
+    command_period_wingbeats: int = 1
+    period_estimate: str = 'last'
 
     def __post_init__(self) -> None:
+        from .reduced_rate import PERIOD_ESTIMATES, check_period
+
+        object.__setattr__(self, 'command_period_wingbeats',
+                           check_period(self.command_period_wingbeats))
+        if self.period_estimate not in PERIOD_ESTIMATES:
+            raise ControlConfigError(f'period_estimate: expected one of {PERIOD_ESTIMATES}, '
+                                     f'found {self.period_estimate!r}')
         if not (np.isfinite(self.input_limit) and 0.0 < self.input_limit <= INPUT_LIMIT):
             raise ControlConfigError(
                 f'input_limit: must be in (0, {INPUT_LIMIT}], found {self.input_limit!r}')
@@ -400,6 +429,9 @@ class ControllerConfig:
         z = self.integral_zone_rad
         if not (np.isfinite(z) and 0.0 < z <= np.pi):
             raise ControlConfigError(f'integral_zone_rad: must be in (0, pi], found {z!r}')
+        if self.integral and self.command_period_wingbeats > 1:
+            raise ControlConfigError('integral_q_diag: integral action is not implemented with '
+                                     'command_period_wingbeats > 1 (set one of them to default)')
 
     @property
     def integral(self) -> bool:
@@ -445,6 +477,7 @@ class LqrController:
         setpoint: Sequence[float] | None = None,
         K_i: np.ndarray | None = None,
         period_s: float | None = None,
+        model: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> None:
         K = np.asarray(K, dtype=float)
         if K.shape != (N_INPUTS, N_STATES):
@@ -466,6 +499,19 @@ class LqrController:
         self.last_error = np.zeros(N_STATES)
         self.engaged = False  # True while a large-angle mode replaced the error this wingbeat
         self._tilt: TiltEstimator | None = None
+        # Reduced rate (command_period_wingbeats N > 1): K is the lifted design's; the readings
+        # of a period feed the estimator, the command is held between boundaries.
+        self._estimator = None
+        self._calls = 0
+        self._last_index: int | None = None
+        if self.config.command_period_wingbeats > 1:
+            from .reduced_rate import PeriodEstimator
+
+            if model is None:
+                raise ControlConfigError('command_period_wingbeats > 1: the per-wingbeat model '
+                                         '(A, B) is needed (LqrController.from_model passes it)')
+            self._estimator = PeriodEstimator(*model, self.config.command_period_wingbeats,
+                                              self.config.period_estimate)
 
     @classmethod
     def from_model(
@@ -489,6 +535,11 @@ class LqrController:
             d = design_integral_lqr(model.A, model.B, model.wingbeat_period_s,
                                     config.integral_q_diag, Q, R)
             return cls(d.K, config, K_i=d.K_i, period_s=model.wingbeat_period_s), d.augmented
+        if config.command_period_wingbeats > 1:
+            from .reduced_rate import design_lifted_lqr
+
+            design = design_lifted_lqr(model.A, model.B, config.command_period_wingbeats, Q, R)
+            return cls(design.K, config, model=(model.A, model.B)), design
         design = design_lqr(model.A, model.B, Q, R)
         return cls(design.K, config), design
 
@@ -513,6 +564,7 @@ class LqrController:
         y: Sequence[float],
         y_ref: Sequence[float] | None = None,
         ocelli_intensity: Sequence[float] | None = None,
+        wingbeat_index: int | None = None,
     ) -> np.ndarray:
         """One wingbeat update.
 
@@ -525,6 +577,11 @@ class LqrController:
         ocelli_intensity : sequence of 4 float, optional
             Wingbeat-mean receptor intensities I(P1..P4) of the same wingbeat; used by
             'tilt_recovery' (without them that mode acts as plain LQR for this wingbeat).
+        wingbeat_index : int, optional
+            Command period N > 1 only: the wingbeat the command is for; a boundary is an index
+            that is a multiple of N (so commands change at the same wingbeats in every run).
+            Default: the calls are counted, the first call being a boundary. The first call, and
+            the first after a gap in the indices, always computes a command.
 
         Returns
         -------
@@ -534,6 +591,11 @@ class LqrController:
         y_vec = _vector(y, 'y', ControllerInputError)
         if y_ref is not None:
             self.set_setpoint(y_ref)
+        if self._estimator is not None:
+            if not self._period_boundary(y_vec, wingbeat_index):
+                return self.last_u.copy()
+            y_vec = self._estimator.estimate(self.last_u)
+            self._estimator.reset()
         e = self.error(y_vec, self._setpoint)
         lim = self.config.input_limit
         self.engaged = False
@@ -555,6 +617,23 @@ class LqrController:
         self.last_error = e
         self.last_u = u
         return u.copy()
+
+    def _period_boundary(self, y: np.ndarray, index: int | None) -> bool:
+        """Add reading y to the period; True when this call computes a new command."""
+        est, N = self._estimator, self.config.command_period_wingbeats
+        first = self._calls == 0
+        if index is None:
+            boundary = self._calls % N == 0
+        else:
+            index = int(index)
+            if self._last_index is not None and index != self._last_index + 1:
+                est.reset()  # a gap or a new flight: the buffered readings are not this period's
+                first = True
+            boundary = index % N == 0
+            self._last_index = index
+        self._calls += 1
+        est.add(y)
+        return boundary or first
 
     def _tilt_recovery_error(self, e: np.ndarray, y: np.ndarray, intensity) -> np.ndarray:
         """Replace the roll/pitch error by the intensity tilt when upside down; freeze yaw.
@@ -592,5 +671,6 @@ class LqrController:
             'state_names': list(STATE_NAMES),
             'config': dict(self.config.__dict__),
             'K_i': self.K_i.tolist(),
+            'command_period_wingbeats': self.config.command_period_wingbeats,
             'setpoint': self._setpoint.tolist(),
         }

@@ -18,6 +18,7 @@ from mfi_control.lqr import (
 )
 from mfi_control.model_file import N_INPUTS, N_STATES
 from mfi_control.position import INNER_Q_DIAG, Dither, OuterLoopConfig
+from mfi_control.reduced_rate import MAX_COMMAND_PERIOD_WINGBEATS, PERIOD_ESTIMATES
 from mfi_control.trajectory import TRAJECTORY_KINDS, Trajectory
 
 #: Largest seed (31 bits, as the sensors').
@@ -73,6 +74,13 @@ CONTROLLER_PARAMS = (
     ParamSpec('integral_zone_rad', DEFAULT_INTEGRAL_ZONE_RAD,
               'Integral action: an angle error is integrated only below this [rad].',
               low=1e-6, high=math.pi),
+    ParamSpec('command_period_wingbeats', 1,
+              'Command every N wingbeats, held in between; the LQR designed on the lifted '
+              'N-wingbeat model (1 = the paper\'s law; docs/control.md).', low=1,
+              high=MAX_COMMAND_PERIOD_WINGBEATS),
+    ParamSpec('period_estimate', 'last', 'N > 1: the state at a boundary from the period\'s '
+              'readings (the last one, or all propagated with the model and averaged).',
+              choices=PERIOD_ESTIMATES),
     *(ParamSpec(f'setpoint.{axis}', 0.0, f'Initial {axis} setpoint [rad].', low=-math.pi,
                 high=math.pi) for axis in ('roll', 'pitch', 'yaw')),
 )

@@ -65,7 +65,8 @@ HOVER_BAND_RAD = 0.05 * np.pi / 2
 _SATURATION_TOL_UNM = 1e-6
 _AXES = ('roll', 'pitch', 'yaw')
 #: Controller parameters of a scenario the batch path applies (ControllerConfig fields).
-_BATCH_PARAMS = ('large_angle', 'integral_q_diag', 'integral_zone_rad')
+_BATCH_PARAMS = ('large_angle', 'integral_q_diag', 'integral_zone_rad',
+                 'command_period_wingbeats', 'period_estimate')
 _SENSORS = ('ocelli', 'compass', 'halteres')
 
 
@@ -229,7 +230,8 @@ class Maneuver:
     name, initial (roll, pitch, yaw) [rad], omega0 [rad/s], setpoint (3,) [rad], n_wingbeats,
     axis ('roll' | 'pitch' | 'yaw' | None: hover), large_angle (controller mode), path, config
     (the scenario mapping), integral_q_diag and integral_zone_rad (the controller's integral
-    action, mfi_control.lqr; off unless the scenario sets it).
+    action, mfi_control.lqr; off unless the scenario sets it), command_period_wingbeats and
+    period_estimate (the reduced-rate law, mfi_control.reduced_rate; default every wingbeat).
     """
 
     name: str
@@ -243,12 +245,16 @@ class Maneuver:
     config: dict
     integral_q_diag: tuple[float, float, float] = ControllerConfig().integral_q_diag
     integral_zone_rad: float = ControllerConfig().integral_zone_rad
+    command_period_wingbeats: int = 1
+    period_estimate: str = ControllerConfig().period_estimate
 
     def controller_config(self) -> ControllerConfig:
         """The controller options the scenario sets (the batch path applies these only)."""
         return ControllerConfig(large_angle=self.large_angle,
                                 integral_q_diag=self.integral_q_diag,
-                                integral_zone_rad=self.integral_zone_rad)
+                                integral_zone_rad=self.integral_zone_rad,
+                                command_period_wingbeats=self.command_period_wingbeats,
+                                period_estimate=self.period_estimate)
 
     def with_integral(self, q_diag: Sequence[float]) -> Maneuver:
         """The maneuver flown with integral action of weights ``q_diag`` (also in its scenario
@@ -258,6 +264,20 @@ class Maneuver:
         params['integral_q_diag'] = [float(v) for v in q_diag]
         cfg['nodes']['controller']['parameters'] = params
         return replace(self, integral_q_diag=tuple(float(v) for v in q_diag), config=cfg)
+
+    def with_command_period(self, n_wingbeats: int, estimate: str | None = None) -> Maneuver:
+        """The maneuver flown with a command every ``n_wingbeats`` (and that period estimate;
+        None: the maneuver's), in its scenario mapping too (a re-fly uses it)."""
+        cfg = copy.deepcopy(self.config)
+        params = cfg['nodes']['controller'].setdefault('parameters', {}) or {}
+        params['command_period_wingbeats'] = int(n_wingbeats)
+        est = self.period_estimate if estimate is None else estimate
+        params['period_estimate'] = est
+        cfg['nodes']['controller']['parameters'] = params
+        out = replace(self, command_period_wingbeats=int(n_wingbeats), period_estimate=est,
+                      config=cfg)
+        out.controller_config()
+        return out
 
     @classmethod
     def from_scenario(cls, path: str | Path) -> Maneuver:
@@ -278,17 +298,25 @@ class Maneuver:
         axis = (cfg.get('maneuver') or {}).get('axis')
         if axis is not None and axis not in _AXES:
             raise ControlConfigError(f'{path}: maneuver.axis {axis!r}; allowed {_AXES} or null')
-        return cls(name=str(run.get('name', path.stem)),
-                   initial=tuple(float(init.get(k, 0.0)) for k in _AXES),
-                   omega0=tuple(float(v) for v in init.get('angular_velocity', (0, 0, 0))),
-                   setpoint=tuple(float(sp.get(k, 0.0)) for k in _AXES),
-                   n_wingbeats=int(run['num_wingbeats']), axis=axis,
-                   large_angle=str(params.get('large_angle', d.large_angle)),
-                   path=path, config=cfg,
-                   integral_q_diag=tuple(float(v) for v in params.get('integral_q_diag',
-                                                                      d.integral_q_diag)),
-                   integral_zone_rad=float(params.get('integral_zone_rad',
-                                                      d.integral_zone_rad)))
+        m = cls(name=str(run.get('name', path.stem)),
+                initial=tuple(float(init.get(k, 0.0)) for k in _AXES),
+                omega0=tuple(float(v) for v in init.get('angular_velocity', (0, 0, 0))),
+                setpoint=tuple(float(sp.get(k, 0.0)) for k in _AXES),
+                n_wingbeats=int(run['num_wingbeats']), axis=axis,
+                large_angle=str(params.get('large_angle', d.large_angle)),
+                path=path, config=cfg,
+                integral_q_diag=tuple(float(v) for v in params.get('integral_q_diag',
+                                                                   d.integral_q_diag)),
+                integral_zone_rad=float(params.get('integral_zone_rad',
+                                                   d.integral_zone_rad)),
+                command_period_wingbeats=params.get('command_period_wingbeats',
+                                                    d.command_period_wingbeats),
+                period_estimate=str(params.get('period_estimate', d.period_estimate)))
+        try:
+            m.controller_config()  # the values checked here, before anything flies
+        except ControlConfigError as err:
+            raise ControlConfigError(f'{path}: controller parameters: {err}') from err
+        return m
 
 
 def score_run(truth: np.ndarray, peak_thorax_uNm: np.ndarray,
