@@ -23,6 +23,7 @@ from rclpy.parameter import Parameter
 from ros_isolation import isolated_env, unique_domain_id
 
 from mfi_common import topics
+from mfi_common.param_spec import ParameterError
 from mfi_common.ros import qos
 from mfi_common.ros.runner import make_executor
 from mfi_common.timing import wingbeat_period_s
@@ -231,3 +232,69 @@ def test_wrong_period_exits_2_with_one_line_naming_file_and_periods(tmp_path):
     for word in (str(path), '0.01 s', '0.006666666666666667 s', '150 Hz'):
         assert word in lines[0]
     assert 'Traceback' not in proc.stdout + proc.stderr
+
+
+def test_command_period_holds_the_lifted_law_between_boundaries(context, tmp_path):
+    """command_period_wingbeats = 4: a command at the first answer and at indices 4, 8 (the lifted
+    LQR, computed here with control.dlqr on the lifted model and cost, on the period's last
+    reading), the held one repeated at every other wingbeat."""
+    N = 4
+    A, B = structured_model()
+    node = make_controller(context, write_model(tmp_path / 'm.yaml', A, B),
+                           command_period_wingbeats=N)
+    executor = make_executor(context=context)
+    peer = rclpy.create_node('controller_test_period', context=context)
+    executor.add_node(node)
+    executor.add_node(peer)
+    got: list[KinematicCommand] = []
+    try:
+        peer.create_subscription(KinematicCommand, topics.COMMAND, got.append, qos.WINGBEAT_QOS)
+        pubs = [peer.create_publisher(cls, t, qos.WINGBEAT_QOS) for cls, t in (
+            (OcelliReading, topics.OCELLI), (CompassReading, topics.COMPASS),
+            (HalteresReading, topics.HALTERES))]
+        spin_until(executor, lambda: all(p.get_subscription_count() > 0 for p in pubs)
+                   and node.pub.get_subscription_count() > 0, 'discovery')
+        ys = np.random.default_rng(4).uniform(-0.2, 0.2, (9, 6))
+        for k, y in enumerate(ys):
+            for pub, msg in zip(pubs, readings(k, y), strict=True):
+                pub.publish(msg)
+            spin_until(executor, lambda n=k: len(got) > n, f'command for wingbeat {k + 1}')
+        # The lifted model and the paper's cost over a held period, written out independently.
+        powers = [np.linalg.matrix_power(A, i) for i in range(N)]
+        G = [sum((powers[j] @ B for j in range(i)), np.zeros_like(B)) for i in range(N)]
+        QN = sum(P.T @ PAPER_Q @ P for P in powers)
+        SN = sum(P.T @ PAPER_Q @ g for P, g in zip(powers, G, strict=True))
+        RN = N * PAPER_R + sum(g.T @ PAPER_Q @ g for g in G)
+        K, _, _ = control.dlqr(np.linalg.matrix_power(A, N), G[-1] + powers[-1] @ B, QN, RN, SN)
+        cmds = np.array([[m.gamma, m.alpha_l, m.alpha_r] for m in got])
+        assert [m.wingbeat_index for m in got] == list(range(1, 10))
+        source = {1: 0, 2: 0, 3: 0, 4: 3, 5: 3, 6: 3, 7: 3, 8: 7, 9: 7}  # index -> reading used
+        for j, msg_index in enumerate(range(1, 10)):
+            np.testing.assert_allclose(cmds[j], np.clip(-K @ ys[source[msg_index]], -1, 1),
+                                       rtol=1e-7, atol=1e-10)
+    finally:
+        executor.shutdown()
+        peer.destroy_node()
+        node.destroy_node()
+
+
+@pytest.mark.parametrize('value', [0, 65])
+def test_command_period_out_of_range_stops_the_node_naming_it(context, tmp_path, value):
+    A, B = structured_model()
+    with pytest.raises(ParameterError) as err:
+        make_controller(context, write_model(tmp_path / 'm.yaml', A, B),
+                        command_period_wingbeats=value)
+    text = str(err.value)
+    assert '\n' not in text
+    for word in ("'command_period_wingbeats'", str(value), 'an integer in [1, 64]'):
+        assert word in text, text
+
+
+def test_command_period_defaults_to_every_wingbeat(context, tmp_path):
+    A, B = structured_model()
+    node = make_controller(context, write_model(tmp_path / 'm.yaml', A, B))
+    try:
+        assert node.get_parameter('command_period_wingbeats').value == 1
+        assert node.controller.config.command_period_wingbeats == 1
+    finally:
+        node.destroy_node()
