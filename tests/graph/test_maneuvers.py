@@ -72,3 +72,28 @@ def test_yaw_90_through_the_graph_settles_within_limits(tmp_path):
     assert metrics['thorax_continuity']['continuous']
     # The compass underestimates the start (sin 90 deg = 1 rad) and tracks once the angle is small.
     assert metrics['sensor_error']['peak']['yaw'] > 0.4
+
+
+def test_yaw_90_with_a_command_every_4_wingbeats_through_the_graph(tmp_path):
+    """command_period_wingbeats = 4 (issue 15): the controller still answers every wingbeat
+    (lockstep), its commands change only at wingbeats 0, 4, 8, ..., and the turn settles."""
+    from mfi_control.maneuver_report import load_record
+
+    N = 4
+    metrics = fly(
+        ROOT / 'scenarios' / 'yaw_90.yaml',
+        tmp_path / 'run',
+        physics_model(tmp_path / 'model.yaml'),
+        [f'run.num_wingbeats={N_WINGBEATS}',
+         'nodes.controller.parameters.q_diag=[100.0, 200.0, 200.0, 1.0, 1.0, 1.0]',
+         f'nodes.controller.parameters.command_period_wingbeats={N}'],
+        log=lambda *a: None,
+    )
+    record = load_record(metrics['bag'])
+    assert np.all(np.isfinite(record.command))  # a command recorded for every wingbeat
+    changed = record.index[1:][np.any(np.diff(record.command, axis=0) != 0.0, axis=1)]
+    assert changed.size >= 5 and np.all(changed % N == 0), changed.tolist()
+    step = metrics['step']
+    assert step['settled'] and step['settling_time_wingbeats'] <= SETTLING_BOUND_WINGBEATS
+    assert np.max(np.abs(record.truth[-10:, :3])) < np.radians(5.0)
+    assert metrics['thorax_limits']['within_limit']
