@@ -4,6 +4,7 @@
     scripts/reduced_rate.py                                   # the table of docs/control.md
     scripts/reduced_rate.py --periods 1,4 --seeds 0,1,2 --estimates last
     scripts/reduced_rate.py scenarios/yaw_90.yaml --json runs/reduced_rate.json
+    scripts/reduced_rate.py --q-diag 30,60,60,1,1,1          # the faster design, lifted
 
 Each maneuver (scenario file; default yaw_90, upside_down, hover_noise) is flown on the batch path
 (mfi_control.reduced_rate_study: nominal plant, default sensor noise, one flight per sensor seed)
@@ -43,6 +44,8 @@ def main(argv: list[str] | None = None) -> int:
                    help=f'period estimates for N > 1 (of {", ".join(PERIOD_ESTIMATES)})')
     p.add_argument('--seeds', default='0,1,2,3,4,5,6,7', help='sensor seeds')
     p.add_argument('--model', default=str(SHIPPED_MODEL), help='identified model file')
+    p.add_argument('--q-diag', help='per-wingbeat state weights, 6 comma-separated numbers >= 0 '
+                   '(default the paper\'s)')
     p.add_argument('--json', help='also write every run to this JSON file')
     a = p.parse_args(argv)
     try:
@@ -50,6 +53,12 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:
         p.error(f'--periods {a.periods!r} / --seeds {a.seeds!r}; allowed: comma-separated '
                 'integers')
+    try:
+        q_diag = None if a.q_diag is None else [float(v) for v in a.q_diag.split(',')]
+    except ValueError:
+        q_diag = []
+    if q_diag is not None and (len(q_diag) != 6 or min(q_diag) < 0):
+        p.error(f'--q-diag {a.q_diag!r}; allowed: 6 comma-separated numbers >= 0')
     estimates = [e.strip() for e in a.estimates.split(',') if e.strip()]
     bad = [e for e in estimates if e not in PERIOD_ESTIMATES]
     if bad or not estimates or not periods or not seeds or min(seeds) < 0:
@@ -62,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
         from mfi_control.robustness import Maneuver
 
         maneuvers = [Maneuver.from_scenario(s) for s in a.scenarios]  # all checked first
-        rows = study(maneuvers, periods, estimates, seeds, load_model(a.model))
+        rows = study(maneuvers, periods, estimates, seeds, load_model(a.model), q_diag)
         for line in table_lines(rows):
             say(line)
         say(f'{len(seeds)} sensor seeds {seeds}; command: scripts/reduced_rate.py '

@@ -28,9 +28,10 @@ _AXES = ('roll', 'pitch', 'yaw')
 
 
 def fly_period(maneuver: Maneuver, n_wingbeats: int, estimate: str, seeds: Sequence[int],
-               model: IdentifiedModel) -> dict:
+               model: IdentifiedModel, q_diag: Sequence[float] | None = None) -> dict:
     """Fly ``maneuver`` with a command every ``n_wingbeats`` on the nominal insect, one flight per
-    sensor seed; per-seed scores, their medians and ranges, and the law's arithmetic."""
+    sensor seed; per-seed scores, their medians and ranges, and the law's arithmetic. ``q_diag``:
+    the per-wingbeat state weights (default the paper's), lifted like them."""
     from mfi_sensors.suite import SensorSuiteConfig
 
     from .closed_loop import fly_insects
@@ -39,7 +40,7 @@ def fly_period(maneuver: Maneuver, n_wingbeats: int, estimate: str, seeds: Seque
     m = maneuver.with_command_period(n_wingbeats, estimate)
     controllers = []
     for _ in seeds:
-        c, _design = LqrController.from_model(model, config=m.controller_config())
+        c, _design = LqrController.from_model(model, q_diag, config=m.controller_config())
         c.set_setpoint([*m.setpoint, 0.0, 0.0, 0.0])
         controllers.append(c)
     res = fly_insects(controllers, m.initial, m.n_wingbeats,
@@ -83,13 +84,14 @@ def _summary(runs: list[dict]) -> dict:
 
 
 def study(maneuvers: Sequence[Maneuver], periods: Sequence[int], estimates: Sequence[str],
-          seeds: Sequence[int], model: IdentifiedModel) -> list[dict]:
+          seeds: Sequence[int], model: IdentifiedModel,
+          q_diag: Sequence[float] | None = None) -> list[dict]:
     """Every maneuver x period x estimate (N = 1 once: no estimate there)."""
     rows = []
     for m in maneuvers:
         for n in periods:
             for est in (estimates[:1] if n == 1 else estimates):
-                rows.append(fly_period(m, n, est, seeds, model))
+                rows.append(fly_period(m, n, est, seeds, model, q_diag))
     return rows
 
 
