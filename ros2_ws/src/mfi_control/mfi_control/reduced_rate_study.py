@@ -97,7 +97,7 @@ def study(maneuvers: Sequence[Maneuver], periods: Sequence[int], estimates: Sequ
 
 def _fmt(d: dict | None, digits: int = 0) -> str:
     if d is None:
-        return 'not settled'
+        return 'not all settled'
     med, lo, hi = (f'{d[k]:.{digits}f}' for k in ('median', 'min', 'max'))
     return med if lo == hi else f'{med} [{lo}, {hi}]'
 
