@@ -24,7 +24,7 @@ from pathlib import Path
 
 from mfi_control.cli import OneLineParser, guarded, say
 from mfi_control.fit_report import SHIPPED_MODEL
-from mfi_control.reduced_rate import PERIOD_ESTIMATES
+from mfi_control.reduced_rate import PERIOD_ESTIMATES, check_period
 
 SCENARIOS = Path(__file__).resolve().parents[1] / 'scenarios'
 DEFAULT_MANEUVERS = [str(SCENARIOS / f'{n}.yaml') for n in ('yaw_90', 'upside_down',
@@ -70,7 +70,9 @@ def main(argv: list[str] | None = None) -> int:
         from mfi_control.reduced_rate_study import study, table_lines
         from mfi_control.robustness import Maneuver
 
-        maneuvers = [Maneuver.from_scenario(s) for s in a.scenarios]  # all checked first
+        for n in periods:  # all checked before anything flies
+            check_period(n)
+        maneuvers = [Maneuver.from_scenario(s) for s in a.scenarios]
         rows = study(maneuvers, periods, estimates, seeds, load_model(a.model), q_diag)
         for line in table_lines(rows):
             say(line)

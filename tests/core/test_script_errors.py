@@ -111,3 +111,19 @@ def test_robustness_bad_input_is_one_line_and_nothing_is_written(tmp_path):
     one_line_error(run('robustness.py', path, '--out', tmp_path / 'o', cwd=tmp_path),
                    'custom.yaml', "['q_diag']", 'large_angle')
     assert not (tmp_path / 'o').exists()
+
+
+def test_reduced_rate_bad_input_is_one_line_and_nothing_is_written(tmp_path):
+    out = tmp_path / 'o.json'
+    one_line_error(run('reduced_rate.py', '--periods', '1,0', '--json', out, cwd=tmp_path),
+                   'command_period_wingbeats', '1..64', '0')
+    one_line_error(run('reduced_rate.py', '--estimates', 'median', cwd=tmp_path),
+                   '--estimates', "'median'", 'propagated_mean')
+    one_line_error(run('reduced_rate.py', '--q-diag', '1,2', cwd=tmp_path), '--q-diag', '6')
+    scenario = yaml.safe_load((ROOT / 'scenarios' / 'yaw_90.yaml').read_text())
+    scenario['nodes']['controller']['parameters']['command_period_wingbeats'] = 65
+    path = tmp_path / 'n65.yaml'
+    path.write_text(yaml.safe_dump(scenario))
+    one_line_error(run('reduced_rate.py', path, '--json', out, cwd=tmp_path), 'n65.yaml',
+                   'command_period_wingbeats', '1..64', '65')
+    assert not out.exists()

@@ -51,6 +51,7 @@ __all__ = [
     'MAX_COMMAND_PERIOD_WINGBEATS',
     'PERIOD_ESTIMATES',
     'PeriodEstimator',
+    'check_period',
     'design_lifted_lqr',
     'law_arithmetic',
     'lift_model',
