@@ -12,6 +12,12 @@ Control law (output feedback, one update per wingbeat):
 The model must be identified at the wingbeat period the controller runs at (one update per
 wingbeat, ``ControllerConfig.frequency_hz``): :meth:`LqrController.from_model` refuses another.
 
+Reduced rate (option ``ControllerConfig.command_period_wingbeats`` N > 1, the paper's future
+work): the gain is the LQR of the model lifted to N held wingbeats under the paper's cost summed
+over each wingbeat (mfi_control.reduced_rate, derivation there); the command is computed at
+every N-th wingbeat from the period's readings and held in between. N = 1 (default) is the law
+above, unchanged.
+
 Large-angle option (the paper's future work, ``large_angle='error_saturation'``): the angle part of
 the error is scaled down, keeping its direction, so that the angle feedback K_theta e_theta uses
 at most ``angle_authority_fraction`` of the input range and the rest stays available to the rate
