@@ -1,4 +1,4 @@
-"""The cores are ROS-free: every module of the three packages except the nodes and the ROS glue
+"""The cores are ROS-free: every module of our packages except the nodes and the ROS glue
 imports in a fresh interpreter in which rclpy, the rosidl-generated messages and the ament index
 cannot be imported."""
 
@@ -13,7 +13,7 @@ import pytest
 pytestmark = pytest.mark.core
 
 SRC = Path(__file__).resolve().parents[2] / 'ros2_ws' / 'src'
-PACKAGES = ('mfi_common', 'mfi_sim', 'mfi_sensors', 'mfi_control', 'mfi_bringup')
+PACKAGES = ('mfi_common', 'mfi_sim', 'mfi_sensors', 'mfi_control', 'mfi_bringup', 'mfi_gym')
 #: Modules that are ROS by design: the nodes, their shared glue, and the ROS helper package.
 ROS_MODULES = ('command_source', 'sensor_sync', 'compose', 'sensor_watch')
 BLOCKED = ('rclpy', 'rosidl_runtime_py', 'mfi_msgs', 'std_msgs', 'geometry_msgs',

@@ -14,12 +14,13 @@ import pytest
 pytestmark = pytest.mark.core
 
 SRC = Path(__file__).resolve().parents[2] / 'ros2_ws' / 'src'
-PACKAGES = ('mfi_common', 'mfi_sim', 'mfi_sensors', 'mfi_control', 'mfi_bringup')
+PACKAGES = ('mfi_common', 'mfi_sim', 'mfi_sensors', 'mfi_control', 'mfi_bringup', 'mfi_gym')
 #: rosdep keys of the Python distributions we import (ROS packages are their own key).
 ROSDEP_KEYS = {
     'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
     'ruamel': 'python3-ruamel.yaml', 'rosbags': 'python3-rosbags-pip', 'numba': 'python3-numba',
     'matplotlib': 'python3-matplotlib', 'control': 'python3-control-pip', 'tqdm': 'python3-tqdm',
+    'gymnasium': 'python3-gymnasium-pip',
 }
 #: Dependencies that are not Python imports: the tools and node packages a package runs.
 TOOLS = {'mfi_bringup': {'iproute2',  # `ip netns exec` for runs across hosts
@@ -60,7 +61,9 @@ def test_package_xml_lists_exactly_what_the_package_imports(pkg: str) -> None:
 
 def test_the_layers_point_down() -> None:
     """mfi_common imports none of ours; mfi_sensors nothing of mfi_sim/mfi_control/mfi_bringup;
-    only mfi_bringup depends on mfi_bringup; mfi_control uses mfi_sim only for the batch plant."""
+    only mfi_bringup depends on mfi_bringup; mfi_control uses mfi_sim only for the batch plant;
+    mfi_gym (the learning environments, a top layer beside mfi_bringup) is ROS-free: the cores
+    and numpy/gymnasium only, and nothing imports it."""
     ours = set(PACKAGES)
     assert _imports('mfi_common') & ours == set()
     assert _imports('mfi_sensors') & ours == {'mfi_common'}
@@ -69,3 +72,6 @@ def test_the_layers_point_down() -> None:
     plant_users = {p.name for p in (SRC / 'mfi_control' / 'mfi_control').glob('*.py')
                    if 'mfi_sim' in _file_imports(p)}
     assert plant_users <= CONTROL_USES_PLANT
+    assert _imports('mfi_gym') == {'mfi_common', 'mfi_sim', 'mfi_sensors', 'mfi_control', 'numpy',
+                                   'gymnasium'}
+    assert all('mfi_gym' not in _imports(p) for p in PACKAGES if p != 'mfi_gym')

@@ -155,5 +155,12 @@ def sensor_generator(seed: int | None, sensor_name: str) -> np.random.Generator:
     """
     if sensor_name not in _STREAM_ORDER:
         raise SensorConfigError(f'sensor_name must be one of {_STREAM_ORDER}, got {sensor_name!r}')
+    return sensor_generators(seed, (sensor_name,))[sensor_name]
+
+
+def sensor_generators(seed: int | None,
+                      names: tuple[str, ...] = _SENSOR_ORDER) -> dict[str, np.random.Generator]:
+    """:func:`sensor_generator` of each of ``names`` from one spawn of ``seed`` (the suite's
+    three by default): what a batch of many seeds needs, at a third of the cost."""
     children = np.random.SeedSequence(seed).spawn(len(_STREAM_ORDER))
-    return np.random.default_rng(children[_STREAM_ORDER.index(sensor_name)])
+    return {name: np.random.default_rng(children[_STREAM_ORDER.index(name)]) for name in names}

@@ -34,6 +34,7 @@ exactly.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
@@ -133,7 +134,8 @@ class SensorSuite:
             s = int(np.random.SeedSequence().entropy)
         self._rng = {name: sensor_generator(s, name) for name in _SENSOR_ORDER}
 
-    def measure_batch(self, R: ArrayLike, omega_rad_s: ArrayLike) -> SensorReading:
+    def measure_batch(self, R: ArrayLike, omega_rad_s: ArrayLike,
+                      rngs: Mapping[str, object] | None = None) -> SensorReading:
         """Measure one wingbeat of N insects.
 
         Parameters
@@ -142,6 +144,9 @@ class SensorSuite:
             Body-to-fixed rotations at the n fine-step samples of the wingbeat.
         omega_rad_s : array_like, shape (N, n, 3)
             Body angular rates at the same samples [rad/s; body].
+        rngs : mapping of 'ocelli', 'compass', 'halteres' to noise sources, optional
+            Each with ``standard_normal(shape)`` (a numpy Generator, or per-insect streams such
+            as mfi_gym's); default the suite's own generators.
 
         Returns
         -------
@@ -160,9 +165,10 @@ class SensorSuite:
                 f'expected R (N, n, 3, 3) and omega (N, n, 3) with the same N and n, '
                 f'found {R.shape} and {om.shape}'
             )
-        oc = self.ocelli.measure(R, self._rng['ocelli'])
-        co = self.compass.measure(R, self._rng['compass'])
-        ha = self.halteres.measure(om, self._rng['halteres'])
+        rng = self._rng if rngs is None else rngs
+        oc = self.ocelli.measure(R, rng['ocelli'])
+        co = self.compass.measure(R, rng['compass'])
+        ha = self.halteres.measure(om, rng['halteres'])
         y = np.concatenate([oc.roll_pitch_rad, co.yaw_rad[..., None], ha.rates_rad_s], axis=-1)
         return SensorReading(oc.receptors, oc.raw, co.raw, ha.raw, y)
 
