@@ -239,8 +239,8 @@ class BatchCore:
         if o.hover:
             cost += o.position_weight * np.sum(pos**2, 1) + o.velocity_weight * np.sum(vel**2, 1)
             terminated |= np.sqrt(np.sum(pos**2, 1)) > o.max_distance_m
-        truncated = ~terminated & (self.step_count >= o.max_episode_steps)
-        remaining = o.max_episode_steps - self.step_count
+        truncated = ~terminated & (self.step_count >= o.episode_wingbeats)
+        remaining = o.episode_wingbeats - self.step_count
         reward = -np.where(finite, cost, 0.0) - np.where(terminated, remaining * self.limit_cost,
                                                           0.0)
         success = truncated & (np.max(np.abs(np.nan_to_num(err[:, :3], nan=np.inf)), axis=1)

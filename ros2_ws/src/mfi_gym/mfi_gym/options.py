@@ -25,7 +25,7 @@ __all__ = ['TASKS', 'EnvOptions', 'GymConfigError', 'options_from']
 #: and 'hover' (6-DOF free flight; a 4th action, the wingbeat frequency, is the lift input).
 TASKS = ('attitude', 'hover')
 #: Largest episode [wingbeats]: 1e6 wingbeats is ~1.9 h of flight at 150 Hz, beyond any use.
-MAX_EPISODE_STEPS = 1_000_000
+MAX_EPISODE_WINGBEATS = 1_000_000
 #: Largest initial |body rate| range [rad/s]: the plant's own range of recoveries (a 90 deg
 #: maneuver peaks near 20 rad/s, docs/control.md); beyond it the mean-rate model breaks.
 MAX_INITIAL_RATE_RAD_S = 50.0
@@ -44,7 +44,7 @@ class EnvOptions:
     Attributes
     ----------
     task : 'attitude' or 'hover' (set by the registered id, not usually by hand).
-    max_episode_steps : episode length [wingbeats] before truncation, in [1, 1e6].
+    episode_wingbeats : episode length [wingbeats] before truncation, in [1, 1e6].
     initial_angle_range_rad : initial roll, pitch and yaw each uniform in +-this [rad], in
         [0, pi/2); the corner's tilt must stay below ``tilt_limit_rad``.
     initial_rate_range_rad_s : initial wingbeat-mean body rate, each axis uniform in +-this
@@ -72,7 +72,7 @@ class EnvOptions:
     """
 
     task: str = 'attitude'
-    max_episode_steps: int = 300
+    episode_wingbeats: int = 300
     initial_angle_range_rad: float = 0.5
     initial_rate_range_rad_s: float = 0.0
     target_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -93,7 +93,7 @@ class EnvOptions:
     def __post_init__(self) -> None:
         if self.task not in TASKS:
             raise GymConfigError(f'task: expected one of {TASKS}, found {self.task!r}')
-        _int('max_episode_steps', self.max_episode_steps, 1, MAX_EPISODE_STEPS)
+        _int('episode_wingbeats', self.episode_wingbeats, 1, MAX_EPISODE_WINGBEATS)
         half = 0.5 * math.pi
         _real('initial_angle_range_rad', self.initial_angle_range_rad, 0.0, half, '[0, pi/2)',
               high_open=True)
@@ -142,6 +142,10 @@ def options_from(task: str, given: Mapping[str, Any]) -> EnvOptions:
     """EnvOptions of ``task`` from keyword options; unknown keys rejected with the closest one."""
     known = [f.name for f in fields(EnvOptions) if f.name != 'task']
     for key in given:
+        if key == 'max_episode_steps':  # make_vec passes it through; make() consumes it
+            raise GymConfigError("max_episode_steps: the episode length option is "
+                                 "'episode_wingbeats' (gymnasium.make's max_episode_steps only "
+                                 'adds a TimeLimit wrapper on top of it)')
         if key not in known:
             close = difflib.get_close_matches(str(key), known, n=1)
             hint = f"; did you mean '{close[0]}'?" if close else ''
