@@ -10,6 +10,11 @@ of step k is the command of wingbeat k, and the step returns that wingbeat's rea
 LQR policy (mfi_gym.baselines) an episode is exactly ``fly_closed_loop``'s flight of the same
 seeds (tests/core/test_gym_env.py).
 
+Sensor noise: a seeded reset restarts an environment's noise streams from a sensor seed drawn
+from its generator (``info['sensor_seed']``: the ``SensorSuiteConfig.seed`` that gives the same
+noise); resets without a seed (and autoresets) continue the streams, as one suite would over a
+sequence of flights, and cost no generator construction.
+
 Autoreset (vector form, gymnasium's NEXT_STEP mode): the step after an episode ended resets that
 environment (its action is ignored, its reward 0) and returns the new episode's first
 observation; the kernel still steps every row, and the reset rows' state is written after it.
@@ -119,6 +124,7 @@ class BatchCore:
         self.sensor_seed = np.zeros(N, dtype=np.int64)
         self.frequency = np.full(N, self.start.frequency_hz)
         self.needs_reset = np.zeros(N, dtype=bool)
+        self._reseed = np.zeros(N, dtype=bool)  # restart the noise streams at the next reset
         self._mean_rate0 = np.zeros((N, 3))  # each episode's planned initial mean rate
         self._wb = None
         n = self.n_samples
@@ -129,7 +135,13 @@ class BatchCore:
     def seed(self, seeds: list[int | None]) -> None:
         """Give environment i the generator ``seeding.np_random(seeds[i])`` (gymnasium's)."""
         for i, s in enumerate(seeds):
-            self.rngs[i] = seeding.np_random(s)[0]
+            self.use_generator(i, seeding.np_random(s)[0])
+
+    def use_generator(self, env: int, rng: np.random.Generator) -> None:
+        """Draw environment ``env``'s episodes from ``rng`` from its next reset on, and restart
+        its sensor noise there from a seed drawn from it (a seeded reset)."""
+        self.rngs[env] = rng
+        self._reseed[env] = True
 
     def reset(self, euler0_rad: ArrayLike | None = None) -> tuple[NDArray, dict]:
         """Reset every environment; returns (observations (N, d), info)."""
@@ -137,7 +149,7 @@ class BatchCore:
         rows = np.arange(N)
         for i in rows:
             if self.rngs[i] is None:
-                self.rngs[i] = seeding.np_random(None)[0]
+                self.use_generator(int(i), seeding.np_random(None)[0])
         self.plant.reset(thorax='steady')
         self._reset_rows(rows, euler0_rad, self._hold_R, self._hold_w)
         self.needs_reset[:] = False
@@ -162,7 +174,11 @@ class BatchCore:
             e0 = rng.uniform(-a, a, 3)  # always drawn: the stream does not depend on options
             w0 = rng.uniform(-b, b, 3)
             dt = rng.uniform(-t, t, 3)
-            self.sensor_seed[i] = int(rng.integers(0, SENSOR_SEED_SPAN))
+            sensor_seed = int(rng.integers(0, SENSOR_SEED_SPAN))
+            if self._reseed[i]:  # a seeded reset; later episodes continue the noise streams
+                self.sensor_seed[i] = sensor_seed
+                seed_streams(self.streams, int(i), sensor_seed)
+                self._reseed[i] = False
             if given is not None:
                 e0 = given[i]
             self.euler0[i] = e0
@@ -170,7 +186,6 @@ class BatchCore:
                                       0.5 * math.pi) if o.random_target else o.target_rad)
             mean_rate[j] = w0
             R0[j] = matrix_from_euler(*e0)
-            seed_streams(self.streams, int(i), int(self.sensor_seed[i]))
         self._mean_rate0[rows] = mean_rate
         s = self.plant.state
         st = self.start

@@ -66,7 +66,8 @@ class MfiEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         opts = _reset_options(options)
-        self.core.rngs[0] = self.np_random
+        if seed is not None or self.core.rngs[0] is None:
+            self.core.use_generator(0, self.np_random)
         obs, info = self.core.reset(opts.get('euler0_rad'))
         return obs[0], _row(info)
 
