@@ -12,7 +12,6 @@ tip insects over within ~18 wingbeats (the autoreset's cost included); 'zero' ho
 
 from __future__ import annotations
 
-import argparse
 import os
 import time
 
@@ -24,6 +23,7 @@ import gymnasium as gym
 import numpy as np
 
 import mfi_gym  # registers the ids (and names them for --env)
+from mfi_control.cli import OneLineParser
 
 #: Target of issue 15 item 2 [env-steps per CPU second, 1000 envs, one core].
 TARGET_STEPS_S = 20_000
@@ -80,7 +80,7 @@ def run(n_envs: int = 1000, n_steps: int = 40, env_id: str = 'MfiAttitude-v0',
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__)
+    ap = OneLineParser(description=__doc__)
     ap.add_argument('--envs', type=int, default=1000, help='vectorised environments')
     ap.add_argument('--steps', type=int, default=40, help='steps timed per repeat')
     ap.add_argument('--env', default='MfiAttitude-v0', choices=sorted(mfi_gym.ENV_IDS))

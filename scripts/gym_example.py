@@ -11,13 +11,13 @@ Trains nothing: it shows the loop a learner would run (``gymnasium.make`` for on
 
 from __future__ import annotations
 
-import argparse
 import json
 
 import gymnasium as gym
 import numpy as np
 
 import mfi_gym  # registers MfiAttitude-v0 and MfiHover-v0
+from mfi_control.cli import OneLineParser, guarded, say
 from mfi_gym.baselines import POLICIES, LqrPolicy, evaluate, summary
 
 
@@ -55,7 +55,7 @@ def baselines(n_episodes: int, seed: int, env_id: str = 'MfiAttitude-v0',
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__)
+    ap = OneLineParser(description=__doc__)
     ap.add_argument('--episodes', type=int, default=3, help='single-env episodes per policy')
     ap.add_argument('--baselines', type=int, default=0, metavar='N',
                     help='score both policies over N seeded episodes instead')
@@ -64,15 +64,21 @@ def main(argv: list[str] | None = None) -> int:
                     help='environment of --baselines')
     ap.add_argument('--options', default='{}', help='env options of --baselines, as JSON')
     a = ap.parse_args(argv)
-    if a.baselines:
-        r = baselines(a.baselines, a.seed, a.env, json.loads(a.options))
-        print(json.dumps(r, indent=1))
+
+    def body() -> int:
+        if a.baselines:
+            options = json.loads(a.options)  # a JSONDecodeError is a ValueError: one line
+            if not isinstance(options, dict):
+                raise ValueError(f'--options: expected a JSON object, found {a.options!r}')
+            say(json.dumps(baselines(a.baselines, a.seed, a.env, options), indent=1))
+            return 0
+        say(f'{mfi_gym.ENV_IDS}; MfiAttitude-v0, {a.episodes} episodes per policy')
+        for policy, s, ret, n, ok in single_episodes(a.episodes, a.seed):
+            say(f'{policy:6s} seed {s:3d}: return {ret:12.1f} over {n:3d} wingbeats, '
+                f'success {ok}')
         return 0
-    print(f'{mfi_gym.ENV_IDS}; MfiAttitude-v0, {a.episodes} episodes per policy')
-    for policy, s, ret, n, ok in single_episodes(a.episodes, a.seed):
-        print(f'{policy:6s} seed {s:3d}: return {ret:12.1f} over {n:3d} wingbeats, '
-              f'success {ok}')
-    return 0
+
+    return guarded('gym_example.py', body)
 
 
 if __name__ == '__main__':
