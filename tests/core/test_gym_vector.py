@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import mfi_gym  # noqa: F401 (registers the ids)
+import mfi_gym
 from mfi_gym.envs import MfiEnv
 from mfi_gym.streams import EnvStreams, seed_streams
 from mfi_sensors.noise import sensor_generator
@@ -126,3 +126,35 @@ def test_streams_give_each_env_its_suite_generator_across_blocks() -> None:
             np.testing.assert_array_equal(got[i], want)
     with pytest.raises(ValueError, match='expected shape'):
         streams['ocelli'].standard_normal((2, 2))
+
+
+def test_a_non_finite_state_terminates_that_env_only_and_it_resets(monkeypatch) -> None:
+    """A row whose wingbeat came back non-finite (forced here) ends with the termination cost
+    alone, a finite observation, and resets at the next step while the others fly on."""
+    env = gym.make_vec('MfiAttitude-v0', num_envs=3, episode_wingbeats=20)
+    env.reset(seed=0)
+    plant = env.core.plant
+    real = plant.step_wingbeat
+
+    def broken(*args, **kwargs):
+        wb = real(*args, **kwargs)
+        wb.R[1, -1, 0, 0] = np.nan
+        return wb
+
+    monkeypatch.setattr(plant, 'step_wingbeat', broken)
+    obs, reward, term, trunc, _ = env.step(np.zeros((3, 3)))
+    assert term.tolist() == [False, True, False] and not trunc.any()
+    assert np.all(np.isfinite(obs)) and reward[1] == pytest.approx(-19 * 10.0 * (np.pi / 2)**2)
+    monkeypatch.setattr(plant, 'step_wingbeat', real)
+    _, reward, term, _, info = env.step(np.zeros((3, 3)))
+    assert info['episode_step'].tolist() == [2, 0, 2] and reward[1] == 0.0 and not term.any()
+
+
+def test_bad_reset_options_raise() -> None:
+    env = gym.make_vec('MfiAttitude-v0', num_envs=2)
+    with pytest.raises(mfi_gym.GymConfigError, match=r'euler0_rad: expected \(3,\) or \(2, 3\)'):
+        env.reset(seed=0, options={'euler0_rad': (0.0, np.nan, 0.0)})
+    with pytest.raises(mfi_gym.GymConfigError, match='euler0_rad'):
+        env.reset(seed=0, options={'euler0_rad': np.zeros((3, 3))})
+    _, info = env.reset(seed=0, options={'euler0_rad': [[0.1, 0.0, 0.0], [0.0, -0.2, 0.0]]})
+    np.testing.assert_allclose(info['euler0_rad'], [[0.1, 0.0, 0.0], [0.0, -0.2, 0.0]])

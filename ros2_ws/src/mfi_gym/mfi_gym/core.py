@@ -92,6 +92,19 @@ def _start(config: PlantConfig, hover: bool) -> _Start:
                   s.wing_rate_rad_s)
 
 
+def _initial_attitudes(value: ArrayLike, n_envs: int) -> NDArray:
+    """The reset option euler0_rad as (N, 3), validated (finite, |angle| <= pi)."""
+    try:
+        e = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise GymConfigError(
+            f'reset option euler0_rad: expected numbers, found {value!r}') from None
+    if e.shape not in ((3,), (n_envs, 3)) or not np.all(np.abs(e) <= math.pi):
+        raise GymConfigError(f'reset option euler0_rad: expected (3,) or ({n_envs}, 3) finite '
+                             f'(roll, pitch, yaw) in [-pi, pi] rad, found {e.tolist()!r}')
+    return np.broadcast_to(e, (n_envs, 3))
+
+
 class BatchCore:
     """N environments stepped together (see the module docstring)."""
 
@@ -165,8 +178,7 @@ class BatchCore:
         samples into R_hold / w_hold (rows indexed like the batch)."""
         o = self.options
         a, b, t = o.initial_angle_range_rad, o.initial_rate_range_rad_s, o.target_range_rad
-        given = None if euler0_rad is None else np.broadcast_to(
-            np.asarray(euler0_rad, float), (self.n_envs, 3))
+        given = None if euler0_rad is None else _initial_attitudes(euler0_rad, self.n_envs)
         mean_rate = np.zeros((rows.size, 3))
         R0 = np.empty((rows.size, 3, 3))
         for j, i in enumerate(rows):
@@ -243,6 +255,7 @@ class BatchCore:
             bad = ~finite
             wb.R[bad] = np.eye(3)
             wb.omega_rad_s[bad] = 0.0
+            self._park(bad)
         if resetting.any():
             self._reset_rows(np.flatnonzero(resetting), None, wb.R, wb.omega_rad_s)
         reading = self.suite.measure_batch(wb.R, wb.omega_rad_s, self.streams)
@@ -276,6 +289,19 @@ class BatchCore:
         info = self._info(truth, cmd, success)
         info['tilt_rad'] = tilt
         return obs, reward, terminated, truncated, info
+
+    def _park(self, rows: NDArray) -> None:
+        """Put non-finite rows on the start state until they reset (the plant accepts a state
+        only if every row is finite, and the other rows' resets set it)."""
+        s = self.plant.state
+        s.R[rows] = np.eye(3)
+        s.omega_rad_s[rows] = 0.0
+        s.wing_angle_rad[rows] = self.start.wing_angle
+        s.wing_rate_rad_s[rows] = self.start.wing_rate
+        s.position_m[rows] = 0.0
+        s.velocity_m_s[rows] = 0.0
+        s.t_s[rows] = 0.0
+        self.plant.state = s
 
     def error(self, truth: NDArray) -> NDArray:
         """(N, 6) tracking error: mean Euler angles minus the target (wrapped to (-pi, pi]), and
