@@ -3,8 +3,8 @@
 
 Usage: ``python scripts/gym_example.py [--episodes 3] [--seed 0]``
        ``python scripts/gym_example.py --baselines 100 [--seed 0] [--env MfiAttitude-v0]
-       [--options '{"random_target": true}']`` (env options as JSON; the LQR policy is for
-       MfiAttitude-v0 only)
+       [--options '{"random_target": true}']`` (env options as JSON; 'lqr' on MfiHover-v0 is
+       the position controller's cascade over the attitude LQR)
 Trains nothing: it shows the loop a learner would run (``gymnasium.make`` for one insect,
 ``gymnasium.make_vec`` for many) and the two reference scores a learned policy should sit between.
 """
@@ -49,9 +49,8 @@ def single_episodes(n_episodes: int, seed: int) -> list[tuple[str, int, float, i
 def baselines(n_episodes: int, seed: int, env_id: str = 'MfiAttitude-v0',
               options: dict | None = None) -> dict:
     """summary() of each policy over ``n_episodes`` seeded episodes (vector env)."""
-    policies = POLICIES if env_id == 'MfiAttitude-v0' else ('random',)
     return {p: summary(evaluate(env_id, p, n_episodes, seed, **(options or {})))
-            for p in policies}
+            for p in POLICIES}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -112,6 +112,17 @@ def test_lqr_holds_every_env_and_success_is_reported_at_truncation() -> None:
     assert np.median(r.returns) < np.median(s.returns)
 
 
+def test_the_position_cascade_hovers_in_the_hover_task() -> None:
+    """The position controller's law (CascadePolicy) holds the 6-DOF insect within the 10 cm
+    box from random initial attitudes, to the success band, where random actions fall out."""
+    from mfi_gym.baselines import evaluate
+
+    s = evaluate('MfiHover-v0', 'lqr', n_episodes=4, seed=1, episode_wingbeats=150)
+    assert (s.lengths == 150).all() and s.success.all()
+    r = evaluate('MfiHover-v0', 'random', n_episodes=4, seed=1, episode_wingbeats=150)
+    assert (r.lengths < 150).all() and np.median(r.returns) < np.median(s.returns)
+
+
 def test_streams_give_each_env_its_suite_generator_across_blocks() -> None:
     seeds = [3, 99, 2**31]
     streams = {'ocelli': EnvStreams('ocelli', 3, 2, block=8),

@@ -6,6 +6,8 @@
   saturated LQR), stepped on the observation's sensor readings and ocelli intensities with the
   observation's target as setpoint; its command divided by the environment's ``input_limit``
   is the action (the env multiplies it back: one scaling).
+* :class:`CascadePolicy` (policy 'lqr' on the hover task): the position controller node's
+  cascade, the outer LQR over the attitude LQR, with the lift input.
 
 :func:`evaluate` runs N seeded episodes at once in the vector environment (environment i
 seeded ``seed + i``, its first episode scored) and :func:`summary` gives the mean, median,
@@ -26,7 +28,8 @@ from mfi_control.model_file import load_model
 from .envs import MfiVectorEnv
 from .options import GymConfigError
 
-__all__ = ['POLICIES', 'EpisodeScores', 'LqrPolicy', 'RandomPolicy', 'evaluate', 'summary']
+__all__ = ['POLICIES', 'CascadePolicy', 'EpisodeScores', 'LqrPolicy', 'RandomPolicy', 'evaluate',
+           'summary']
 
 
 def shipped_model_path() -> Path:
@@ -77,6 +80,58 @@ class LqrPolicy:
         return out
 
 
+class CascadePolicy:
+    """The position controller node's law for the hover task: ``PositionController`` (the outer
+    LQR over the attitude LQR, its defaults: a point reference at the hover point, the inner
+    weights INNER_Q_DIAG) on the shipped hover model, fed the observation's readings and its
+    noise-free motion capture (no mocap filter needed); its inputs over ``input_limit`` and its
+    frequency on the lift range's [-1, 1] are the action."""
+
+    def __init__(self, env: MfiVectorEnv, model_path: str | Path | None = None) -> None:
+        from mfi_control.lqr import DEFAULT_R_DIAG
+        from mfi_control.position import INNER_Q_DIAG
+        from mfi_control.position_identify import SHIPPED_HOVER_MODEL
+
+        if not env.options.hover:
+            raise GymConfigError('CascadePolicy: for MfiHover-v0 (the lift input) only')
+        names = env.observation_names
+        self._y = [names.index(f'sensor.{m}') for m in
+                   ('roll', 'pitch', 'yaw', 'w_x', 'w_y', 'w_z')]
+        self._i = [names.index(f'ocelli.I{k}') for k in range(1, 5)]
+        self._p = [names.index(f'mocap.position_{a}') for a in 'xyz']
+        self._v = [names.index(f'mocap.velocity_{a}') for a in 'xyz']
+        self._f = names.index('frequency')
+        self.limit = env.options.input_limit
+        self.range_hz = env.core.frequency_range_hz
+        self.model = load_model(model_path or SHIPPED_HOVER_MODEL)
+        f_att = 1.0 / self.model.wingbeat_period_s
+        self._att = (INNER_Q_DIAG, DEFAULT_R_DIAG, ControllerConfig(frequency_hz=f_att))
+        self.controllers = [self._new() for _ in range(env.num_envs)]
+        self.t_s = np.zeros(env.num_envs)
+
+    def _new(self):
+        from mfi_control.position import PositionController
+
+        q, r, config = self._att
+        attitude, _ = LqrController.from_model(self.model, np.diag(q), np.diag(r), config)
+        return PositionController(self.model.translational, self.model, attitude)
+
+    def __call__(self, obs: NDArray, starts: NDArray) -> NDArray:
+        lo, hi = self.range_hz
+        out = np.empty((obs.shape[0], 4))
+        for i, row in enumerate(obs):
+            f = lo + 0.5 * (row[self._f] + 1.0) * (hi - lo)  # the wingbeat just flown [Hz]
+            if starts[i]:  # the hold (wingbeat -1) ends at t = 0
+                self.controllers[i], self.t_s[i] = self._new(), 0.0
+            else:
+                self.t_s[i] += 1.0 / f
+            cmd = self.controllers[i].step(self.t_s[i], row[self._y], row[self._p], row[self._v],
+                                           1.0 / f, ocelli_intensity=row[self._i])
+            out[i, :3] = np.clip(cmd.inputs / self.limit, -1.0, 1.0)
+            out[i, 3] = np.clip(2.0 * (cmd.frequency_hz - lo) / (hi - lo) - 1.0, -1.0, 1.0)
+        return out
+
+
 #: Policy names of :func:`evaluate` and the scripts.
 POLICIES = ('random', 'lqr')
 
@@ -92,8 +147,9 @@ class EpisodeScores:
 
 def evaluate(env_id: str, policy: str, n_episodes: int = 100, seed: int = 0,
              **options) -> EpisodeScores:
-    """Score ``policy`` ('random' or 'lqr') over ``n_episodes`` seeded episodes of ``env_id``
-    (environment i seeded ``seed + i``; the random policy's generator seeded ``seed``)."""
+    """Score ``policy`` ('random' or 'lqr': LqrPolicy, on the hover task CascadePolicy) over
+    ``n_episodes`` seeded episodes of ``env_id`` (environment i seeded ``seed + i``; the random
+    policy's generator seeded ``seed``)."""
     import gymnasium as gym
 
     import mfi_gym  # noqa: F401 (registers the ids)
@@ -101,8 +157,10 @@ def evaluate(env_id: str, policy: str, n_episodes: int = 100, seed: int = 0,
     if policy not in POLICIES:
         raise GymConfigError(f'policy: expected one of {POLICIES}, found {policy!r}')
     env = gym.make_vec(env_id, num_envs=n_episodes, **options)
-    act = (RandomPolicy(n_episodes, env.core.n_actions, seed) if policy == 'random'
-           else LqrPolicy(env))
+    if policy == 'random':
+        act = RandomPolicy(n_episodes, env.core.n_actions, seed)
+    else:
+        act = CascadePolicy(env) if env.options.hover else LqrPolicy(env)
     obs, _ = env.reset(seed=seed)
     starts = np.ones(n_episodes, dtype=bool)
     ended = np.zeros(n_episodes, dtype=bool)
