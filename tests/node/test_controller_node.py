@@ -8,6 +8,7 @@ error; a non-finite setpoint is rejected and the last valid one kept. Every wait
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import subprocess
@@ -106,11 +107,13 @@ def readings(k: int, y: np.ndarray):
     return o, c, h
 
 
-def test_commands_follow_the_lqr_law_from_sensor_readings_only(context, tmp_path):
-    A, B = structured_model()
-    node = make_controller(context, write_model(tmp_path / 'm.yaml', A, B))
+@contextlib.contextmanager
+def sensor_rig(context, model: Path, peer_name: str, **params):
+    """The controller node, a peer publishing the three readings and recording the commands,
+    one executor, discovery done: yields (executor, node, reading publishers, commands)."""
+    node = make_controller(context, model, **params)
     executor = make_executor(context=context)
-    peer = rclpy.create_node('controller_test_peer', context=context)
+    peer = rclpy.create_node(peer_name, context=context)
     executor.add_node(node)
     executor.add_node(peer)
     got: list[KinematicCommand] = []
@@ -119,12 +122,23 @@ def test_commands_follow_the_lqr_law_from_sensor_readings_only(context, tmp_path
         pubs = [peer.create_publisher(cls, t, qos.WINGBEAT_QOS) for cls, t in (
             (OcelliReading, topics.OCELLI), (CompassReading, topics.COMPASS),
             (HalteresReading, topics.HALTERES))]
+        spin_until(executor, lambda: all(p.get_subscription_count() > 0 for p in pubs)
+                   and node.pub.get_subscription_count() > 0, 'discovery')
+        yield executor, node, pubs, got
+    finally:
+        executor.shutdown()
+        peer.destroy_node()
+        node.destroy_node()
+
+
+def test_commands_follow_the_lqr_law_from_sensor_readings_only(context, tmp_path):
+    A, B = structured_model()
+    with sensor_rig(context, write_model(tmp_path / 'm.yaml', A, B),
+                    'controller_test_peer') as (executor, node, pubs, got):
         # The node listens to the sensors and the setpoint only, never to ground truth.
         subscribed = {s.topic_name.lstrip('/') for s in node.subscriptions}
         for truth in (topics.TRUTH, topics.TRUTH_POSE, topics.TRUTH_TWIST, topics.PLANT_WINGBEAT):
             assert truth.lstrip('/') not in subscribed
-        spin_until(executor, lambda: all(p.get_subscription_count() > 0 for p in pubs)
-                   and node.pub.get_subscription_count() > 0, 'discovery')
         K, _, _ = control.dlqr(A, B, PAPER_Q, PAPER_R)
         rng = np.random.default_rng(3)
         ys = rng.uniform(-0.3, 0.3, (5, 6))
@@ -143,10 +157,6 @@ def test_commands_follow_the_lqr_law_from_sensor_readings_only(context, tmp_path
             assert msg.wingbeat_index == k + 1
             np.testing.assert_allclose([msg.gamma, msg.alpha_l, msg.alpha_r], expected,
                                        rtol=1e-9, atol=1e-12)
-    finally:
-        executor.shutdown()
-        peer.destroy_node()
-        node.destroy_node()
 
 
 def test_non_finite_setpoint_is_rejected_and_the_last_valid_kept(context, tmp_path):
@@ -240,20 +250,8 @@ def test_command_period_holds_the_lifted_law_between_boundaries(context, tmp_pat
     reading), the held one repeated at every other wingbeat."""
     N = 4
     A, B = structured_model()
-    node = make_controller(context, write_model(tmp_path / 'm.yaml', A, B),
-                           command_period_wingbeats=N)
-    executor = make_executor(context=context)
-    peer = rclpy.create_node('controller_test_period', context=context)
-    executor.add_node(node)
-    executor.add_node(peer)
-    got: list[KinematicCommand] = []
-    try:
-        peer.create_subscription(KinematicCommand, topics.COMMAND, got.append, qos.WINGBEAT_QOS)
-        pubs = [peer.create_publisher(cls, t, qos.WINGBEAT_QOS) for cls, t in (
-            (OcelliReading, topics.OCELLI), (CompassReading, topics.COMPASS),
-            (HalteresReading, topics.HALTERES))]
-        spin_until(executor, lambda: all(p.get_subscription_count() > 0 for p in pubs)
-                   and node.pub.get_subscription_count() > 0, 'discovery')
+    with sensor_rig(context, write_model(tmp_path / 'm.yaml', A, B), 'controller_test_period',
+                    command_period_wingbeats=N) as (executor, _node, pubs, got):
         ys = np.random.default_rng(4).uniform(-0.2, 0.2, (9, 6))
         for k, y in enumerate(ys):
             for pub, msg in zip(pubs, readings(k, y), strict=True):
@@ -272,10 +270,6 @@ def test_command_period_holds_the_lifted_law_between_boundaries(context, tmp_pat
         for j, msg_index in enumerate(range(1, 10)):
             np.testing.assert_allclose(cmds[j], np.clip(-K @ ys[source[msg_index]], -1, 1),
                                        rtol=1e-7, atol=1e-10)
-    finally:
-        executor.shutdown()
-        peer.destroy_node()
-        node.destroy_node()
 
 
 @pytest.mark.parametrize('value', [0, 65])
