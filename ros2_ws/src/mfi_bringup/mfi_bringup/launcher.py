@@ -47,6 +47,7 @@ from mfi_common.node_spec import NodeSpec
 from . import fastdds_shm
 from .errors import LaunchError, MfiBringupError
 from .scenario import (
+    DEFAULT_SPAWN,
     DEFAULT_WINGBEATS,
     PLANT_KEYS,
     RECORDER_NODE,
@@ -59,6 +60,7 @@ from .scenario import (
     time_owner_name,
     wall_timeout_s,
 )
+from .spawn import Zygote, ZygoteError
 
 __all__ = ['LaunchError', 'LaunchResult', 'MfiBringupError', 'apply_overrides', 'load_config',
            'node_parameters', 'run']
@@ -75,6 +77,8 @@ UDP_ONLY_PROFILE = Path(__file__).with_name('data') / 'fastdds_udp_only.xml'
 #: send what was lost again within 100 ms (the default: up to 3 s); see the file.
 LOCAL_PROFILE = Path(__file__).with_name('data') / 'fastdds_local.xml'
 RECORDER = 'recorder'
+#: The zygote's name in the run folder (logs/zygote.log, pids.json) with run.spawn: zygote.
+ZYGOTE = 'zygote'
 #: Bytes of a node's log searched (from its end) for the line that says why it failed.
 ERROR_TAIL_BYTES = 65536
 
@@ -219,10 +223,13 @@ def _ros2() -> str:
 
 @dataclass(frozen=True)
 class Process:
-    """One process of a run: its command line and the host (network namespace) it runs on."""
+    """One process of a run: its command line and the host (network namespace) it runs on; for
+    a node that the zygote can fork (run.spawn: zygote), its NodeSpec and arguments."""
 
     cmd: list[str]
     host: str | None = None
+    spec: NodeSpec | None = None
+    args: tuple[str, ...] = ()
 
 
 def _hosts(config: dict[str, Any]) -> dict[str, dict[str, Any]]:
@@ -256,9 +263,12 @@ def _commands(config: dict[str, Any], params_file: Path, bag: Path | None) -> di
     if composition != 'separate':
         raise LaunchError(f'run.composition: {composition!r} is not separate or composed')
     ros2 = _ros2()
-    return {name: Process([ros2, 'run', spec['package'], spec['executable'], *ros_args,
-                           '-r', f'__node:={name}'], spec.get('host'))
-            for name, spec in nodes.items()}
+    out = {}
+    for name, n in nodes.items():
+        args = (*ros_args, '-r', f'__node:={name}')
+        out[name] = Process([ros2, 'run', n['package'], n['executable'], *args], n.get('host'),
+                            node_spec(n['package'], n['executable'], f'nodes.{name}'), args)
+    return out
 
 
 def _host_env(config: dict[str, Any], env: dict[str, str]) -> dict[str, str]:
@@ -276,11 +286,30 @@ def _host_env(config: dict[str, Any], env: dict[str, str]) -> dict[str, str]:
     return env
 
 
-def _wrap_host(proc: Process, config: dict[str, Any]) -> list[str]:
+def _netns(proc: Process, config: dict[str, Any]) -> str | None:
     if proc.host is None:
-        return proc.cmd
+        return None
     netns = (_hosts(config)[proc.host] or {}).get('netns')
-    return ['ip', 'netns', 'exec', str(netns), *proc.cmd] if netns else proc.cmd
+    return str(netns) if netns else None
+
+
+def _wrap_host(proc: Process, config: dict[str, Any]) -> list[str]:
+    netns = _netns(proc, config)
+    return ['ip', 'netns', 'exec', netns, *proc.cmd] if netns else proc.cmd
+
+
+def _forked(planned: dict[str, Process], config: dict[str, Any]) -> list[str]:
+    """The processes the zygote forks (run.spawn: zygote): every node process on this machine's
+    own network (one in a network namespace is exec'd there, as the composed process is), those
+    without a warm-up first: they build and start their discovery while the zygote loads the
+    kernels of the others (docs/performance.md)."""
+    if (config.get('run') or {}).get('spawn', DEFAULT_SPAWN) != 'zygote':
+        return []
+    names = [n for n, p in planned.items() if p.spec is not None and _netns(p, config) is None]
+    if ZYGOTE in names:
+        raise LaunchError(f'nodes.{ZYGOTE}: the name of the launcher\'s zygote (run.spawn: '
+                          'zygote); rename the node, or set run.spawn: exec')
+    return sorted(names, key=lambda n: bool(planned[n].spec.warm_up))
 
 
 def _time_owner(config: dict[str, Any], procs: dict[str, subprocess.Popen]) -> str | None:
@@ -433,6 +462,7 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
         planned = {n: p for n, p in planned.items() if p.host == only_host}
         if not planned:
             raise LaunchError(f'--host {only_host}: no node runs on that host')
+    forked = _forked(planned, config)
     timeout_s = wall_timeout_s(runcfg, params[time_owner_name(node_specs(config))].get(
         'num_wingbeats'))
 
@@ -452,7 +482,8 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
         child_env = _host_env(config, dict(os.environ if env is None else env))
         child_env['ROS_DOMAIN_ID'] = str(domain)
         child_env['PYTHONUNBUFFERED'] = '1'
-        procs: dict[str, subprocess.Popen] = {}
+        procs: dict[str, Any] = {}  # subprocess.Popen, or spawn.ZygoteProcess
+        zygote: Zygote | None = None
         logs = []
         t0 = time.monotonic()
         # Wall times [s since the epoch] of the run's phases, for the start-up and stop
@@ -468,26 +499,50 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
         failed: list[str] = []
         reason = ''
         try:
-            for name, proc in planned.items():
-                f = open(run_dir / 'logs' / f'{name}.log', 'w')  # noqa: SIM115 - closed below
+            if forked:  # first: it imports while the exec'd processes start
+                f = open(run_dir / 'logs' / f'{ZYGOTE}.log', 'w')  # noqa: SIM115 - closed below
                 logs.append(f)
-                procs[name] = subprocess.Popen(
-                    _wrap_host(proc, config),
-                    env=child_env,
-                    stdout=f,
-                    stderr=subprocess.STDOUT,
-                    cwd=run_dir,
-                    start_new_session=True,
-                    preexec_fn=_prepare_child,
-                )
+                zygote = Zygote([], child_env, run_dir, f, _prepare_child)
+                timing[ZYGOTE] = time.time()
+            for name in [n for n in planned if n not in forked] + forked:
+                proc = planned[name]
+                if name in forked:
+                    spec = proc.spec
+                    try:
+                        procs[name] = zygote.spawn(
+                            name, spec.package, spec.executable, list(proc.args),
+                            run_dir / 'logs' / f'{name}.log', spec.factory.split(':')[0],
+                            spec.warm_up)
+                    except ZygoteError as err:
+                        failed.append(ZYGOTE)
+                        reason = _why(run_dir, ZYGOTE, str(err))
+                        break
+                else:
+                    f = open(run_dir / 'logs' / f'{name}.log', 'w')  # noqa: SIM115 - closed below
+                    logs.append(f)
+                    procs[name] = subprocess.Popen(
+                        _wrap_host(proc, config),
+                        env=child_env,
+                        stdout=f,
+                        stderr=subprocess.STDOUT,
+                        cwd=run_dir,
+                        start_new_session=True,
+                        preexec_fn=_prepare_child,
+                    )
                 timing['spawned'][name] = time.time()
+            procs = {n: procs[n] for n in planned if n in procs}  # the scenario's order
             log(
                 f'[launch] {runcfg.get("name", "run")}: {len(procs)} process(es) on '
-                f'ROS_DOMAIN_ID={domain}; logs in {run_dir / "logs"}'
+                f'ROS_DOMAIN_ID={domain}'
+                f'{f" ({len(forked)} forked by the zygote)" if forked else ""}; '
+                f'logs in {run_dir / "logs"}'
             )
-            (run_dir / 'pids.json').write_text(json.dumps({n: p.pid for n, p in procs.items()}))
+            pids = {n: p.pid for n, p in procs.items()}
+            if zygote is not None:
+                pids[ZYGOTE] = zygote.pid
+            (run_dir / 'pids.json').write_text(json.dumps(pids))
             owner = _time_owner(config, procs)
-            while True:
+            while not failed:
                 if monitor is not None:
                     monitor(procs)
                 if interrupted:
@@ -521,6 +576,9 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
             timing['stop'] = time.time()
             _stop(procs, timing['gone'])
             timing['end'] = time.time()
+            if zygote is not None:
+                zygote.close()  # its children are gone: it exits
+                timing['gone'][ZYGOTE] = time.time()
             for f in logs:
                 f.close()
             for s, h in old.items():

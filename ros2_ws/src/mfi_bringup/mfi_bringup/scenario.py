@@ -11,8 +11,8 @@ the key, the value and what is allowed.
 Schema (scenarios/*.yaml):
 
     run: {name, num_wingbeats: <int >= 1> | unbounded, mode: lockstep|paced, real_time_factor,
-          composition: separate|composed, domain_id: auto|int, seed, wall_timeout_s,
-          liveness_timeout_s}
+          composition: separate|composed, spawn: zygote|exec, domain_id: auto|int, seed,
+          wall_timeout_s, liveness_timeout_s}
     initial: {roll, pitch, yaw, angular_velocity: [wx, wy, wz], thorax: steady|rest,  # rad, rad/s
               position: [x, y, z], velocity: [vx, vy, vz]}        # m, m/s (fixed frame world)
     plant: {dof: attitude|6dof, wind: [vx, vy, vz], wind_step: [..], wind_step_time_s,
@@ -43,8 +43,8 @@ from .errors import LaunchError
 RECORDER_NODE = ('mfi_bringup', 'recorder_node')
 #: Keys of each section of a scenario.
 SECTIONS: Mapping[str, tuple[str, ...]] = {
-    'run': ('name', 'num_wingbeats', 'mode', 'real_time_factor', 'composition', 'domain_id',
-            'seed', 'wall_timeout_s', 'liveness_timeout_s'),
+    'run': ('name', 'num_wingbeats', 'mode', 'real_time_factor', 'composition', 'spawn',
+            'domain_id', 'seed', 'wall_timeout_s', 'liveness_timeout_s'),
     'initial': ('roll', 'pitch', 'yaw', 'angular_velocity', 'thorax', 'position', 'velocity'),
     'plant': ('dof', 'wind', 'wind_step', 'wind_step_time_s', 'gust', 'gust_start_s',
               'gust_duration_s'),
@@ -65,11 +65,16 @@ DEFAULT_WINGBEATS = 100
 DEFAULT_WALL_TIMEOUT_S = 600.0
 #: ROS_DOMAIN_IDs ROS 2 allows (0-232; 0-101 keep clear of Linux's ephemeral ports).
 MAX_DOMAIN_ID = 232
+#: run.spawn unless given (docs/performance.md, start-up: what the zygote buys).
+DEFAULT_SPAWN = 'zygote'
 #: Run keys the launcher reads itself (the others go to the plant, checked against its table).
 RUN_SPECS = {s.name: s for s in (
     ParamSpec('name', 'run', 'Name of the run (default run folder runs/<name>-<time>).'),
     ParamSpec('composition', 'separate', 'One process per node, or all in one.',
               choices=('separate', 'composed')),
+    ParamSpec('spawn', DEFAULT_SPAWN, 'How separate node processes start: forked by one zygote '
+              'that imported what they share once (hosts in a network namespace are exec\'d), '
+              'or each exec\'d through ros2 run.', choices=('zygote', 'exec')),
     ParamSpec('seed', 0, 'Seed of every seeded node (noise, excitation).', low=0,
               high=2**31 - 1),
     ParamSpec('wall_timeout_s', DEFAULT_WALL_TIMEOUT_S, 'Wall-clock bound of the run [s].',

@@ -36,6 +36,10 @@ class NodeSpec:
     setpoint: bool = False
     #: Subscribes to the topics of its `topics` parameter (default: every topic), as a recorder.
     records: bool = False
+    #: 'module:function' run once in the launcher's zygote (run.spawn: zygote) before it forks
+    #: the node: loads what construction would load anyway (numba kernels from their cache), so
+    #: every run pays it once. Empty: importing the node's module is all the zygote does.
+    warm_up: str = ''
     #: Every parameter the node declares (its package's ``node_params`` table), which the
     #: launcher checks a scenario against before it starts anything; rclpy's own are added.
     params: tuple[ParamSpec, ...] = ()

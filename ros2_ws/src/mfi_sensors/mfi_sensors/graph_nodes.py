@@ -9,6 +9,7 @@ from .node_params import COMPASS_PARAMS, HALTERES_PARAMS, MOCAP_PARAMS, OCELLI_P
 NODES = (
     NodeSpec('mfi_sensors', 'ocelli_node', 'mfi_sensors.ocelli_node:OcelliNode',
              subscribes=(topics.PLANT_WINGBEAT,), answers=(topics.OCELLI,), seeded=True,
+             warm_up='mfi_sensors.ocelli_node:warm_up',
              params=(*OCELLI_PARAMS, EXPECTED_SUBSCRIBERS)),
     NodeSpec('mfi_sensors', 'compass_node', 'mfi_sensors.compass_node:CompassNode',
              subscribes=(topics.PLANT_WINGBEAT,), answers=(topics.COMPASS,), seeded=True,

@@ -44,6 +44,11 @@ class OcelliNode(SensorNode):
         return conv.ocelli_msg(s.index, s.end_ns, r.receptors, r.raw, r.roll_pitch_rad)
 
 
+def warm_up() -> None:
+    """Load the numba spline from its cache (the zygote runs this once, NodeSpec.warm_up)."""
+    Ocelli().receptor_intensities(np.eye(3))
+
+
 def main(args: list[str] | None = None) -> int:
     return main_for(OcelliNode, args)
 

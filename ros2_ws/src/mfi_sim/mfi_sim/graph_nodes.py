@@ -9,5 +9,6 @@ from .node_params import PLANT_PARAMS
 NODES = (
     NodeSpec('mfi_sim', 'plant_node', 'mfi_sim.plant_node:PlantNode',
              subscribes=(topics.COMMAND,), owns_time=True, plant=True,
+             warm_up='mfi_sim.plant_node:warm_up',
              params=(*PLANT_PARAMS, EXPECTED_SUBSCRIBERS)),
 )

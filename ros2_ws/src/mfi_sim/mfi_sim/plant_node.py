@@ -286,6 +286,13 @@ def _tuple(v):
     return tuple(float(x) for x in v) if isinstance(v, list | tuple) else v
 
 
+def warm_up() -> None:
+    """Load the numba kernel from its cache (one throwaway wingbeat of the default plant, the
+    argument types of every plant's): the zygote runs it once for every plant it forks
+    (NodeSpec.warm_up), which then finds the kernel loaded at its own throwaway step."""
+    Plant(PlantConfig()).step_wingbeat(command.KinematicCommand())
+
+
 def main(args: list[str] | None = None) -> int:
     return main_for(PlantNode, args)
 

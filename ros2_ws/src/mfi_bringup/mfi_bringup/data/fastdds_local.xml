@@ -10,6 +10,12 @@
      2. Reliable writers announce what they hold (HEARTBEAT) every 100 ms, not every 3 s: a message
         lost anyway (seen: writers to a node stopped at an unlucky moment block for a second on
         its port, then drop) is sent again within about 100 ms of the resume, not up to 3 s later.
+     3. Every participant announces itself (DATA(p)) every 100 ms for its first 10 s, not 5 times
+        and then every 3 s: a participant only learns of one created before it from that one's
+        announcements, so a node built early (the sensors, in 0.5 s) was found by the plant
+        (built last) only at its next 3-s announcement: 1-3 s of every start-up (issue 12,
+        docs/performance.md). 100 announcements of a few hundred bytes per participant, on the
+        loopback, once.
      A node started by hand gets the same with FASTRTPS_DEFAULT_PROFILES_FILE=<this file>. -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
@@ -30,6 +36,14 @@
         <transport_id>shm_patient</transport_id>
       </userTransports>
       <useBuiltinTransports>false</useBuiltinTransports>
+      <builtin>
+        <discovery_config>
+          <initialAnnouncements>
+            <count>100</count>
+            <period><sec>0</sec><nanosec>100000000</nanosec></period>
+          </initialAnnouncements>
+        </discovery_config>
+      </builtin>
     </rtps>
   </participant>
 </profiles>
