@@ -16,7 +16,7 @@ Measures, in one run of this script (mfi_bringup.graph_speed, mfi_bringup.bare_c
 (e) lifecycle (issue 12 items 1-2): the 6-process maneuver graph (scenarios/yaw_90.yaml, one
     wingbeat) with phase marks (mfi_common.phases): launcher start to the pre-flight hold and to
     wingbeat 0, and the stop (the last wingbeat to every process gone and the bag closed; the bag
-    read back), medians of --lifecycle runs, and each process's phases;
+    read back), medians of --lifecycle runs per --spawn mode (run.spawn), each process's phases;
 (f) paced (item 5): the full graph paced at real time for --paced wingbeats: the latency from a
     wingbeat's publish to its command's arrival at the plant (p50, p99, max) and the late count.
 
@@ -60,28 +60,33 @@ def _met(v: float, target: float) -> str:
     return f'{v:6.2f} s (target <= {target:g}: {"met" if v <= target else "NOT met"})'
 
 
-def print_lifecycle(repeats: int, out: str | None) -> None:
-    r = lifecycle(repeats, out)
-    print(f'lifecycle of the maneuver graph, median of {repeats} (load average '
-          f'{os.getloadavg()[0]:.2f}); logs in {r["out"]}')
-    print(f'{"launcher start -> pre-flight hold":38s} {_met(r["hold_s"], TARGET_HOLD_S)}')
-    print(f'{"launcher start -> first wingbeat":38s} {_met(r["first_s"], TARGET_FIRST_S)}')
-    print(f'{"last wingbeat -> all gone, bag closed":38s} {_met(r["stop_s"], TARGET_STOP_S)}')
-    for k in ('hold_s', 'first_s', 'stop_s'):
-        print(f'  {k} samples: {", ".join(f"{s[k]:.2f}" for s in r["samples"])}')
-    print(f'  bags read back: {[s["messages"] for s in r["samples"]]} messages')
-    print('  per process, median [s]: ' + ', '.join(f'{a} -> {b}' for a, b in PHASES)
-          + '; CPU [s] to main, to built')
-    nan = float('nan')
-    for name, ph in r['procs'].items():
-        for key in ('built', 'ready', 'cpu built'):  # the marks are 'built <node name>', ...
-            ph.setdefault(key, next((v for k, v in ph.items() if k.startswith(key)), nan))
-        if ph['ready'] != ph['ready']:
-            ph['ready'] = ph['built']  # the plant and the recorder: their own checks
-        cells = [ph.get(b, nan) - ph.get(a, nan) for a, b in PHASES]
-        cpu = [ph.get('cpu main', nan), ph['cpu built']]
-        print(f'  {name:10s} ' + ' '.join(f'{c:6.2f}' for c in cells) + ' | '
-              + ' '.join(f'{c:5.2f}' for c in cpu))
+def print_lifecycle(repeats: int, out: str | None, spawns: tuple[str, ...]) -> None:
+    res = lifecycle(repeats, out, spawns=spawns)
+    print(f'lifecycle of the maneuver graph, median of {repeats}, spawn modes interleaved (load '
+          f'average {os.getloadavg()[0]:.2f}); logs in {res["out"]}')
+    for spawn in spawns:
+        r = res[spawn]
+        print(f'run.spawn: {spawn}')
+        print(f'{"launcher start -> pre-flight hold":38s} {_met(r["hold_s"], TARGET_HOLD_S)}')
+        print(f'{"launcher start -> first wingbeat":38s} {_met(r["first_s"], TARGET_FIRST_S)}')
+        print(f'{"last wingbeat -> all gone, bag closed":38s} {_met(r["stop_s"], TARGET_STOP_S)}')
+        for k in ('hold_s', 'first_s', 'stop_s'):
+            print(f'  {k} samples: {", ".join(f"{s[k]:.2f}" for s in r["samples"])}')
+        print(f'  bags read back: {[s["messages"] for s in r["samples"]]} messages')
+        print('  per process, median [s]: ' + ', '.join(f'{a} -> {b}' for a, b in PHASES)
+              + '; CPU [s] to main, to built (zygote: preloaded, last fork)')
+        nan, total = float('nan'), 0.0
+        for name, ph in r['procs'].items():
+            for key in ('built', 'ready', 'cpu built'):  # the marks are 'built <node name>', ...
+                ph.setdefault(key, next((v for k, v in ph.items() if k.startswith(key)), nan))
+            if ph['ready'] != ph['ready']:
+                ph['ready'] = ph['built']  # the plant and the recorder: their own checks
+            cells = [ph.get(b, nan) - ph.get(a, nan) for a, b in PHASES]
+            cpu = [ph.get('cpu main', nan), ph['cpu built']]
+            total += cpu[1]
+            print(f'  {name:10s} ' + ' '.join(f'{c:6.2f}' for c in cells) + ' | '
+                  + ' '.join(f'{c:5.2f}' for c in cpu))
+        print(f'  CPU to built, all processes: {total:.2f} s')
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -94,10 +99,12 @@ def main(argv: list[str] | None = None) -> int:
                     help='comma list of ' + ', '.join((*MEASURES, *EXTRA)))
     ap.add_argument('--lifecycle', type=int, default=5, help='lifecycle runs (median)')
     ap.add_argument('--paced', type=int, default=10_000, help='paced wingbeats (real time)')
+    ap.add_argument('--spawn', default='zygote,exec', help='lifecycle run.spawn modes')
     a = ap.parse_args(argv)
     only = tuple(k for k in a.only.split(',') if k and k not in EXTRA)
     if 'lifecycle' in a.only.split(','):
-        print_lifecycle(a.lifecycle, a.out and os.path.join(a.out, 'lifecycle'))
+        print_lifecycle(a.lifecycle, a.out and os.path.join(a.out, 'lifecycle'),
+                        tuple(a.spawn.split(',')))
     if 'paced' in a.only.split(','):
         import tempfile
         from pathlib import Path

@@ -142,19 +142,22 @@ def _phases(log: Path) -> dict[str, float]:
     return out
 
 
-def lifecycle_run(run_dir: Path, scenario: Path = MANEUVER) -> dict:
+def lifecycle_run(run_dir: Path, scenario: Path = MANEUVER, spawn: str | None = None) -> dict:
     """One 1-wingbeat run of `scenario` with phase marks: launcher start to the hold and to
     wingbeat 0, the stop (wingbeat 0, the last, to every process gone and the bag closed) and
-    each process's phases [s from the launcher's start]; RuntimeError if it failed or its bag
-    does not read."""
+    each process's phases [s from the launcher's start], the zygote's too (run.spawn: zygote;
+    `spawn` None: the scenario's or the default); RuntimeError if it failed or its bag does not
+    read."""
     import os
 
     from mfi_common import bags
 
-    from .launcher import load_config
+    from .launcher import ZYGOTE, load_config
 
     config = load_config(scenario)
     config.setdefault('run', {}).update(num_wingbeats=1, domain_id='auto')
+    if spawn is not None:
+        config['run']['spawn'] = spawn
     env = dict(os.environ, MFI_PHASE_TIMES='1')
     result = launch(config, run_dir, env=env, log=lambda *a: None)
     if not result.ok:
@@ -171,22 +174,37 @@ def lifecycle_run(run_dir: Path, scenario: Path = MANEUVER) -> dict:
         ph['spawned'] = spawned - t0
         ph['gone'] = timing['gone'].get(name, timing['end']) - t0
         procs[name] = ph
+    if ZYGOTE in timing:  # its marks: 'zygote loaded <node>' as it forks each
+        ph = {k: v if k.startswith('cpu') else v - t0
+              for k, v in _phases(Path(run_dir) / 'logs' / f'{ZYGOTE}.log').items()}
+        ph['spawned'] = timing[ZYGOTE] - t0
+        ph['main'], ph['cpu main'] = ph['zygote preloaded'], ph['cpu zygote preloaded']
+        ph['built'], ph['cpu built'] = (max(v for k, v in ph.items() if k.startswith(
+            f'{p}zygote loaded')) for p in ('', 'cpu '))  # its last fork
+        procs[ZYGOTE] = ph
     return {'hold_s': hold - t0, 'first_s': first - t0, 'stop_s': timing['end'] - first,
             'launcher_stop_s': timing['stop'] - t0, 'end_s': timing['end'] - t0,
             'messages': sum(t.count for t in summary.topics), 'procs': procs}
 
 
-def lifecycle(repeats: int = 5, out: str | Path | None = None,
-              scenario: Path = MANEUVER) -> dict:
-    """`repeats` lifecycle runs: the medians of the figures and of each process's phases."""
+def lifecycle(repeats: int = 5, out: str | Path | None = None, scenario: Path = MANEUVER,
+              spawns: tuple[str | None, ...] = (None,)) -> dict:
+    """`repeats` lifecycle runs per run.spawn mode of `spawns` (interleaved run by run): per
+    mode, the medians of the figures and of each process's phases."""
     out = Path(out) if out else Path(tempfile.mkdtemp(prefix='bench_lifecycle_'))
-    runs = [lifecycle_run(out / f'run-{i}', scenario) for i in range(repeats)]
-    med = {k: statistics.median(r[k] for r in runs) for k in ('hold_s', 'first_s', 'stop_s')}
-    procs: dict[str, dict[str, float]] = {}
-    for name in runs[0]['procs']:
-        keys = set.intersection(*(set(r['procs'][name]) for r in runs))
-        procs[name] = {k: statistics.median(r['procs'][name][k] for r in runs) for k in keys}
-    return {**med, 'samples': runs, 'procs': procs, 'out': str(out)}
+    runs: dict = {m: [] for m in spawns}
+    for i in range(repeats):
+        for m in spawns:
+            runs[m].append(lifecycle_run(out / f'{m or "run"}-{i}', scenario, m))
+    result: dict = {'out': str(out)}
+    for m, rs in runs.items():
+        med = {k: statistics.median(r[k] for r in rs) for k in ('hold_s', 'first_s', 'stop_s')}
+        procs: dict[str, dict[str, float]] = {}
+        for name in rs[0]['procs']:
+            keys = set.intersection(*(set(r['procs'][name]) for r in rs))
+            procs[name] = {k: statistics.median(r['procs'][name][k] for r in rs) for k in keys}
+        result[m] = {**med, 'samples': rs, 'procs': procs}
+    return result
 
 
 # ----------------------------------------------------------------------- paced latency (item 5)

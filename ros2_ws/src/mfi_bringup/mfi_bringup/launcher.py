@@ -301,8 +301,10 @@ def _wrap_host(proc: Process, config: dict[str, Any]) -> list[str]:
 def _forked(planned: dict[str, Process], config: dict[str, Any]) -> list[str]:
     """The processes the zygote forks (run.spawn: zygote): every node process on this machine's
     own network (one in a network namespace is exec'd there, as the composed process is), those
-    without a warm-up first: they build and start their discovery while the zygote loads the
-    kernels of the others (docs/performance.md)."""
+    without a warm-up first. The zygote is the start-up's critical path: it imports a node's
+    own module only for a warm-up (numba's, shared by the plant and the ocelli); the others
+    import theirs after the fork, building and starting their discovery on the other core while
+    the zygote loads the kernels (docs/performance.md)."""
     if (config.get('run') or {}).get('spawn', DEFAULT_SPAWN) != 'zygote':
         return []
     names = [n for n, p in planned.items() if p.spec is not None and _netns(p, config) is None]
@@ -511,8 +513,8 @@ def run(config: dict[str, Any], run_dir: str | Path, *, env: dict[str, str] | No
                     try:
                         procs[name] = zygote.spawn(
                             name, spec.package, spec.executable, list(proc.args),
-                            run_dir / 'logs' / f'{name}.log', spec.factory.split(':')[0],
-                            spec.warm_up)
+                            run_dir / 'logs' / f'{name}.log',
+                            spec.factory.split(':')[0] if spec.warm_up else '', spec.warm_up)
                     except ZygoteError as err:
                         failed.append(ZYGOTE)
                         reason = _why(run_dir, ZYGOTE, str(err))

@@ -3,11 +3,12 @@
 Started once per run by the launcher (`python -m mfi_bringup.zygote`, with the run's environment,
 folder and death signal), it imports what the nodes share (numpy, rclpy, the message modules,
 mfi_common's ROS layer) and then, on each request (one JSON line on its request pipe), imports
-the node's module, runs its NodeSpec's warm-up (the plant's kernel and the ocelli spline loaded
-from numba's cache), and forks a child that runs the node's executable as `ros2 run` would: the
-path resolved through the ament index, `sys.argv` = [path, *args], the script run as `__main__`,
-its SystemExit status the process's. Every child pays only its own rclpy.init and node
-construction; the imports and cache loads are paid once, in the zygote.
+the module the request names and runs its warm-up (the launcher names them for nodes with a
+NodeSpec.warm_up: the plant's kernel and the ocelli spline loaded from numba's cache, numba's own
+start paid once for both), and forks a child that runs the node's executable as `ros2 run`
+would: the path resolved through the ament index, `sys.argv` = [path, *args], the script run as
+`__main__`, its SystemExit status the process's. The shared imports and cache loads are paid
+once; a child pays its own module's import (if not preloaded), rclpy.init and construction.
 
 What makes the fork safe (checked in tests/graph/test_spawn.py and docs/performance.md):
 
@@ -36,6 +37,7 @@ run` would. ROS-free until its preloads run.
 from __future__ import annotations
 
 import ctypes
+import gc
 import importlib
 import json
 import os
@@ -160,6 +162,7 @@ def fork(hooks: LttngForkHooks) -> int:
     generators are seeded)."""
     sys.stdout.flush()
     sys.stderr.flush()
+    gc.freeze()  # what the zygote built is never collected in a child: no copy-on-write for it
     hooks.before()
     pid = os.fork()
     if pid != 0:

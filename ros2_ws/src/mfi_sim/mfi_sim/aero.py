@@ -83,18 +83,21 @@ def beta_shape(r1: float, r2: float) -> tuple[float, float]:
     return r1 * s, (1.0 - r1) * s
 
 
-def span_integral(aero: AeroParams, k: int, m: int) -> float:
-    """``int_0^R c(r)^k r^m dr`` [m^(k+m+1)], by algebraic-weight quadrature (exact endpoint
-    powers)."""
-    from scipy import integrate  # here, not at import: a node that loads the kernel needs no scipy
+def _beta(a: float, b: float) -> float:
+    """The Beta function B(a, b) = Gamma(a) Gamma(b) / Gamma(a + b), a, b > 0."""
+    return math.exp(math.lgamma(a) + math.lgamma(b) - math.lgamma(a + b))
 
+
+def span_integral(aero: AeroParams, k: int, m: int) -> float:
+    """``int_0^R c(r)^k r^m dr`` [m^(k+m+1)], in closed form: with x = r/R and
+    c = c_mean x^(p-1) (1-x)^(q-1) / B(p, q), the integral is a Beta function,
+    ``int_0^1 x^(m + k(p-1)) (1-x)^(k(q-1)) dx = B(m + k(p-1) + 1, k(q-1) + 1)`` (it was
+    scipy's algebraic-weight quadrature of the same integral: importing scipy.integrate took
+    0.4-0.6 s of CPU at every plant's start, issue 12)."""
     p, q = beta_shape(aero.r1, aero.r2)
     R = aero.wing_length_m
-    norm = math.gamma(p) * math.gamma(q) / math.gamma(p + q)
-    val, _ = integrate.quad(
-        lambda x: x**m, 0.0, 1.0, weight='alg', wvar=(k * (p - 1.0), k * (q - 1.0))
-    )
-    return (aero.mean_chord_m / norm) ** k * R ** (m + 1) * val
+    val = _beta(m + k * (p - 1.0) + 1.0, k * (q - 1.0) + 1.0)
+    return (aero.mean_chord_m / _beta(p, q)) ** k * R ** (m + 1) * val
 
 
 def nondimensional_radii(aero: AeroParams) -> tuple[float, float, float]:
@@ -249,11 +252,24 @@ def wing_loads(
 
 
 def _gauss_jacobi_unit(k: int, a: float, b: float) -> tuple[NDArray, NDArray]:
-    """Nodes and weights on [0, 1] for the weight x^a (1 - x)^b."""
-    from scipy.special import roots_jacobi
+    """Nodes and weights on [0, 1] for the weight x^a (1 - x)^b (a, b > -1, a + b != -1).
 
-    t, w = roots_jacobi(k, b, a)  # weight (1 - t)^b (1 + t)^a on [-1, 1]
-    return 0.5 * (1.0 + t), w * 2.0 ** (-(a + b + 1.0))
+    Golub-Welsch: the nodes are the eigenvalues of the Jacobi matrix of the monic Jacobi
+    polynomials for (1 - t)^b (1 + t)^a on [-1, 1], the weights mu0 v_0^2 from its eigenvectors
+    (mu0 = int of the weight = 2^(a+b+1) B(a+1, b+1)); x = (1 + t) / 2. As scipy.special's
+    roots_jacobi (to ~1e-15 for the few nodes used here), without importing scipy.special
+    (0.3 s of CPU at every plant's start, issue 12).
+    """
+    n = np.arange(k, dtype=float)
+    s = 2.0 * n + a + b  # alpha = b, beta = a in the usual (1 - t)^alpha (1 + t)^beta
+    with np.errstate(invalid='ignore', divide='ignore'):
+        diag = np.where(n == 0, (a - b) / (a + b + 2.0), (a * a - b * b) / (s * (s + 2.0)))
+    m = n[1:]
+    sm = s[1:]
+    off = np.sqrt(4.0 * m * (m + a) * (m + b) * (m + a + b) / (sm**2 * (sm + 1.0) * (sm - 1.0)))
+    t, v = np.linalg.eigh(np.diag(diag) + np.diag(off, 1) + np.diag(off, -1))
+    mu0 = 2.0 ** (a + b + 1.0) * _beta(a + 1.0, b + 1.0)
+    return 0.5 * (1.0 + t), mu0 * v[0] ** 2 * 2.0 ** (-(a + b + 1.0))
 
 
 def strip_quadrature(aero: AeroParams, k: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
