@@ -105,3 +105,45 @@ def test_bad_plant_keys_are_named(override, words) -> None:
         node_parameters(config, bag=None)
     for word in words:
         assert word in str(err.value)
+
+
+def _forked_names(config: dict) -> list[str]:
+    from mfi_bringup.launcher import _commands, _forked
+
+    return _forked(_commands(config, Path('params.yaml'), Path('bag')), config)
+
+
+def test_the_zygote_forks_the_local_nodes_kernels_last() -> None:
+    """run.spawn: zygote (the default) forks every node process, recorder included, those with
+    a warm-up (the plant's kernel, the ocelli spline) last; exec forks none."""
+    config = load_config(ROOT / 'scenarios' / 'yaw_90.yaml')
+    names = _forked_names(config)
+    assert sorted(names) == sorted([*config['nodes'], 'recorder'])
+    assert names[-2:] == ['plant', 'ocelli']
+    config['run']['spawn'] = 'exec'
+    assert _forked_names(config) == []
+
+
+def test_nodes_in_a_network_namespace_and_the_composed_process_are_execd() -> None:
+    """A host with a netns runs its nodes through `ip netns exec` (the zygote cannot enter it);
+    a host without one shares this machine's network and is forked; composed is one process."""
+    config = load_config(ROOT / 'scenarios' / 'yaw_90.yaml')
+    config['hosts'] = {'a': {'address': '10.0.0.1', 'netns': 'mfi_a'},
+                       'b': {'address': '10.0.0.2'}}
+    for name in config['nodes']:
+        config['nodes'][name]['host'] = 'a' if name == 'plant' else 'b'
+    config['record'] = {'host': 'b'}
+    assert 'plant' not in _forked_names(config) and 'ocelli' in _forked_names(config)
+    config.pop('hosts')
+    for node in config['nodes'].values():
+        node.pop('host')
+    config['record'] = {}
+    config['run']['composition'] = 'composed'
+    assert _forked_names(config) == []
+
+
+def test_a_node_named_like_the_zygote_is_refused() -> None:
+    config = load_config(ROOT / 'scenarios' / 'yaw_90.yaml')
+    config['nodes']['zygote'] = config['nodes'].pop('compass')
+    with pytest.raises(LaunchError, match=r'nodes\.zygote: the name of the launcher'):
+        _forked_names(config)

@@ -129,6 +129,7 @@ def test_unknown_keys_are_refused_with_the_nearest(capsys, tmp_path, change, wor
     (_set('run', real_time_factor=0), ['run.real_time_factor', 'a float in [0.001, 1000]']),
     (_set('run', seed=-1), ['run.seed', '-1', '[0, 2147483647]']),
     (_set('run', composition='shared'), ['run.composition', "one of ['separate', 'composed']"]),
+    (_set('run', spawn='clone'), ['run.spawn', "'clone'", "one of ['zygote', 'exec']"]),
     (_set('run', domain_id=999), ['run.domain_id', '999', "'auto'", '[0, 232]']),
     (_set('initial', pitch=2.0), ['initial.pitch', '2.0', '[-1.5708, 1.5708]']),
     (_set('initial', thorax='flapping'), ['initial.thorax', "one of ['steady', 'rest']"]),

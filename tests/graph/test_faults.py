@@ -153,13 +153,16 @@ def _one_failure_line(watched: Watched) -> str:
     return lines[0]
 
 
-def test_node_failing_at_start_is_named_with_its_own_error_line(tmp_path) -> None:
+@pytest.mark.parametrize('spawn', ['zygote', 'exec'])
+def test_node_failing_at_start_is_named_with_its_own_error_line(tmp_path, spawn) -> None:
     """A model file that does not exist: the controller stops at start (exit 2); the launcher
-    prints the controller's error line itself, exits 1, and leaves no bag."""
+    prints the controller's error line itself, exits 1, and leaves no bag, whether the
+    controller was forked by the zygote or exec'd (run.spawn)."""
     missing = tmp_path / 'no_such_model.yaml'
 
     def change(config):
         config['run']['num_wingbeats'] = 20
+        config['run']['spawn'] = spawn
         config['nodes']['controller']['parameters']['model_file'] = str(missing)
 
     watched, run_dir = _launch(tmp_path, _scenario(tmp_path, 'yaw_90.yaml', change))
