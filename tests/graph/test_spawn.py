@@ -9,15 +9,18 @@ the zygote too), run with the default spawn mode.
 from __future__ import annotations
 
 import copy
+import signal
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import pytest
 from graph_runs import DATA_TOPICS, ROOT, fly, recorded
 from ros_isolation import isolated_env
 
-from mfi_bringup.launcher import load_config
+from mfi_bringup.launcher import error_line, load_config
+from mfi_bringup.spawn import Zygote
 
 pytestmark = pytest.mark.graph
 
@@ -111,3 +114,43 @@ def test_zygote_and_exec_fly_the_same_maneuver(tmp_path) -> None:
     for topic in DATA_TOPICS:
         assert a.get(topic) == b.get(topic), topic
     assert len(a['/mfi/command']) >= MANEUVER_WINGBEATS
+
+
+def _exec_run(args: list[str], log: Path, env: dict[str, str]) -> int:
+    with open(log, 'w') as f:
+        return subprocess.run([str(ROOT / 'scripts' / 'ros2'), 'run', *args], env=env, stdout=f,
+                              stderr=subprocess.STDOUT, timeout=SCRIPT_TIMEOUT_S).returncode
+
+
+def test_a_zygote_child_ends_as_ros2_run_would(tmp_path) -> None:
+    """Through the launcher's handles (mfi_bringup.spawn): a node refusing a parameter, and an
+    executable that does not exist, end with `ros2 run`'s status and error line; a running node
+    stops on SIGINT with 0 and dies on SIGKILL with -9, as Popen reports them; the zygote exits
+    once its children are gone."""
+    env = dict(isolated_env(), PYTHONUNBUFFERED='1')
+    bad = ['--ros-args', '-p', 'storage:=zip', '-p', f'output:={tmp_path / "bag"}']
+    cases = {'bad_param': ('mfi_bringup', 'recorder_node', bad),
+             'no_exe': ('mfi_bringup', 'no_such_node', [])}
+    with open(tmp_path / 'zygote.log', 'w') as log:
+        zygote = Zygote([], env, tmp_path, log)
+        try:
+            for name, (package, executable, args) in cases.items():
+                child = zygote.spawn(name, package, executable, args, tmp_path / f'{name}.log')
+                code = child.wait(timeout=SCRIPT_TIMEOUT_S)
+                execd = _exec_run([package, executable, *args], tmp_path / f'{name}.exec', env)
+                assert code == execd != 0, name
+                assert error_line(tmp_path / f'{name}.log') == error_line(
+                    tmp_path / f'{name}.exec'), name
+            running = [zygote.spawn(f'compass{i}', 'mfi_sensors', 'compass_node',
+                                    ['--ros-args', '-r', f'__node:=compass{i}'],
+                                    tmp_path / f'compass{i}.log') for i in range(2)]
+            for child in running:
+                with pytest.raises(subprocess.TimeoutExpired):
+                    child.wait(timeout=1.0)
+                assert child.poll() is None and child.returncode is None
+            running[0].send_signal(signal.SIGINT)
+            running[1].kill()
+            assert [c.wait(timeout=SCRIPT_TIMEOUT_S) for c in running] == [0, -signal.SIGKILL]
+        finally:
+            zygote.close()
+    assert zygote.proc.returncode == 0
