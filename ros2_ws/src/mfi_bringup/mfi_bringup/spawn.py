@@ -42,11 +42,13 @@ class Zygote:
 
     def __init__(self, prefix: list[str], env: dict[str, str], cwd: Path, log,
                  preexec_fn: Callable[[], None] | None = None) -> None:
+        # -P: the run folder (its working directory) is not put on sys.path, as for a script.
         req_r, self._req = os.pipe()
         self._evt, evt_w = os.pipe()
         try:
             self.proc = subprocess.Popen(
-                [*prefix, sys.executable, '-m', 'mfi_bringup.zygote', str(req_r), str(evt_w)],
+                [*prefix, sys.executable, '-P', '-m', 'mfi_bringup.zygote', str(req_r),
+                 str(evt_w)],
                 env=env, stdout=log, stderr=subprocess.STDOUT, cwd=cwd, start_new_session=True,
                 preexec_fn=preexec_fn, pass_fds=(req_r, evt_w))
         finally:

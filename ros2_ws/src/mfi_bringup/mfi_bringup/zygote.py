@@ -245,6 +245,7 @@ def run_child(request: dict[str, Any]) -> None:
     if not is_own_python_script(path):
         os.execv(path, argv)
     sys.argv = argv
+    sys.path.insert(0, os.path.dirname(path))  # as the interpreter does for a script
     runpy.run_path(path, run_name='__main__')
 
 
