@@ -3,9 +3,12 @@
 ROS-free (subprocess and YAML only): the ROS 2 launch package is not available here, so this plays
 its part. What it guarantees:
 
-- every node runs in its own process through `ros2 run <package> <executable>` (our stand-in or the
-  real one), on the run's own ROS_DOMAIN_ID (reserved unless the YAML names one) with discovery
-  limited to localhost, with `use_sim_time` for every node but the plant, which owns time;
+- every node runs in its own process, forked by the run's zygote (run.spawn: zygote, the default;
+  mfi_bringup.zygote: what the nodes share imported once, each child running its executable as
+  `ros2 run` would) or through `ros2 run <package> <executable>` (run.spawn: exec, and hosts in a
+  network namespace; our stand-in or the real one), on the run's own ROS_DOMAIN_ID (reserved
+  unless the YAML names one) with discovery limited to localhost, with `use_sim_time` for every
+  node but the plant, which owns time;
 - the plant waits for every other node to report ready (start-up barrier; no sleeps);
 - each node's output goes to <run_dir>/logs/<node>.log;
 - the run ends when the plant has flown its wingbeats (`run.num_wingbeats`; 'unbounded' flies
