@@ -1,15 +1,15 @@
 #!/usr/bin/env python3
 """System identification of Eq. 12 (issue 6): fly experiments, record bags, fit A and B.
 
-    scripts/identify.py campaign --experiments 128 --wingbeats 20 --jobs 2 --out model.yaml
-    scripts/identify.py campaign --batch --experiments 128 --out model.yaml    # in-process path
+    scripts/identify.py campaign --experiments 256 --wingbeats 20 --jobs 2 --out model.yaml
+    scripts/identify.py campaign --batch --out model.yaml    # in-process path, same defaults
     scripts/identify.py fit runs/identify-*/exp_*/bag --out model.yaml         # existing bags
     scripts/identify.py seeds --seeds 0,11,22 --report-dir /tmp/seeds  # batch, over seeds
     scripts/identify.py validate --model model.yaml    # a model file's validation distribution
 
 `campaign` flies N open-loop experiments THROUGH THE NODE GRAPH (mfi_bringup.campaign_graph:
 scenarios/identify.yaml, `--jobs` graphs each on its own ROS domain, each flying its share of the
-experiments as flights with a plant reset between, a bag per graph), then 20 held-out
+experiments as flights with a plant reset between, a bag per graph), then 100 held-out
 50-wingbeat validation experiments (Fig. 8 as a distribution, issue 11), then the fit with its
 parameter intervals. `--batch` flies the same plan in-process (mfi_control.experiments.fly_batch:
 same seeds, initial conditions, inputs). `fit` fits bags you
@@ -31,7 +31,7 @@ import numpy as np
 
 from mfi_bringup.campaign_graph import CampaignError, campaign_graph
 from mfi_control.cli import OneLineParser, guarded, say
-from mfi_control.excitation import ExcitationConfig, InitialConditionConfig
+from mfi_control.excitation import DISTRIBUTIONS, ExcitationConfig, InitialConditionConfig
 from mfi_control.experiments import PlanConfig
 from mfi_control.fit_report import (
     FIT_KINDS,
@@ -72,7 +72,7 @@ def parser() -> OneLineParser:
         s.add_argument('--seed', type=int, default=d.seed)
         s.add_argument('--experiments', type=int, default=d.n_experiments)
         s.add_argument('--distribution', default=d.excitation.distribution,
-                       choices=['uniform', 'gaussian', 'prbs'])
+                       choices=DISTRIBUTIONS)
         s.add_argument('--basis', default=d.excitation.basis, choices=['inputs', 'torque'])
         s.add_argument('--amplitude', type=_floats3, default=d.excitation.amplitude,
                        help='a or a0,a1,a2 (per input, or per roll,pitch,yaw in the torque basis)')

@@ -5,6 +5,7 @@ import pytest
 
 from mfi_control.errors import ControlConfigError
 from mfi_control.excitation import (
+    SQUARE_PERIOD_BLOCKS,
     DeterministicSchedule,
     ExcitationConfig,
     InitialConditionConfig,
@@ -15,7 +16,7 @@ from mfi_control.excitation import (
 pytestmark = pytest.mark.core
 
 
-@pytest.mark.parametrize('dist', ['uniform', 'gaussian', 'prbs'])
+@pytest.mark.parametrize('dist', ['uniform', 'gaussian', 'prbs', 'square'])
 def test_command_for_is_pure_and_matches_commands(dist):
     cfg = ExcitationConfig(distribution=dist, amplitude=(0.3, 0.5, 0.7), hold_wingbeats=4, seed=9)
     ex = RandomExcitation(cfg, stream=2)
@@ -88,3 +89,23 @@ def test_bad_schedule_entries():
         DeterministicSchedule([(5, (0, 0, 0)), (5, (0, 0, 0))])
     with pytest.raises(ControlConfigError, match=r'\[-1, 1\]'):
         DeterministicSchedule([(0, (0, 2.0, 0))])
+
+
+def test_square_blocks_follow_the_sign_wave_so_the_rate_swings_back():
+    # One period of the wave written out: +1 for the first quarter, -1 for the half, +1 after.
+    quarter = SQUARE_PERIOD_BLOCKS // 4
+    wave = np.array([1.0] * quarter + [-1.0] * 2 * quarter + [1.0] * quarter)
+    a = np.array([0.1, 0.2, 0.3])
+    cfg = ExcitationConfig('square', tuple(a), 1, seed=5)
+    signs = []
+    for stream in range(40):
+        u = RandomExcitation(cfg, stream).commands(2 * SQUARE_PERIOD_BLOCKS)
+        s = np.sign(u[0])  # the experiment's sign per input
+        np.testing.assert_array_equal(np.sign(u), np.outer(np.tile(wave, 2), s))
+        assert np.all(np.abs(u) >= 0.5 * a) and np.all(np.abs(u) <= 1.5 * a)
+        # The running sum of the block signs (the rate they integrate to, in units of one
+        # block's gain) stays within a quarter period and is back at zero after each period.
+        run = np.cumsum(np.sign(u) * s, axis=0)
+        assert np.max(np.abs(run)) == quarter and np.all(run[SQUARE_PERIOD_BLOCKS - 1] == 0)
+        signs.append(s)
+    assert 0.3 < np.mean(np.array(signs) > 0) < 0.7  # both signs drawn

@@ -17,7 +17,7 @@ from mfi_control.experiments import (
     plan_segments,
 )
 from mfi_control.identification import Segment, predict_open_loop, validate_open_loop
-from mfi_control.validation import validation_plan
+from mfi_control.validation import VALIDATION_EXPERIMENTS, validation_plan
 
 pytestmark = pytest.mark.core
 
@@ -39,7 +39,9 @@ def test_plan_is_pure_and_validation_is_a_fresh_ungated_experiment():
     assert [e.sensor_seed for e in a] == [3, 4, 5, 6]
     assert len({e.excitation.seed for e in a}) == 4
     v, *rest = plan_experiments(validation_plan(plan), offset=plan.n_experiments)
-    assert v.index == 4 and v.n_wingbeats == 50 and v.sensor_seed == 7 and len(rest) == 19
+    assert v.index == 4 and v.n_wingbeats == 50 and v.sensor_seed == 7
+    assert len(rest) == VALIDATION_EXPERIMENTS - 1 and VALIDATION_EXPERIMENTS >= 20  # issue 11
+    assert v.excitation.distribution == 'square' and PlanConfig().n_experiments == 256
     assert {e.sensor_seed for e in (v, *rest)}.isdisjoint(e.sensor_seed for e in a)
     assert v.excitation.lead_in_wingbeats == 1 and v.commands(1)[0].tolist() == [0.0, 0.0, 0.0]
     assert validation_plan(plan).max_angle_rad == np.inf

@@ -15,6 +15,7 @@ from mfi_control.errors import InsufficientDataError
 from mfi_control.experiments import PlanConfig
 from mfi_control.fit_report import FitRequest, campaign_batch, fit_bags, summary_lines
 from mfi_control.model_file import load_model
+from mfi_control.validation import VALIDATION_EXPERIMENTS
 
 pytestmark = pytest.mark.core
 
@@ -45,10 +46,11 @@ def test_batch_campaign_identifies_the_plants_torque_map_and_writes_the_report(t
     on_disk = strict_json((report / 'identify.json').read_text())
     assert on_disk['model_fit'] == summary['model_fit'] == 'structured'
     val = on_disk['validation']
-    assert len(val['experiments']) == 20 and {'sensors', 'truth'} <= set(val)
-    for src in ('sensors', 'truth'):  # Fig. 8 over 20 held-out 50-wingbeat experiments
+    n_val = VALIDATION_EXPERIMENTS
+    assert len(val['experiments']) == n_val and {'sensors', 'truth'} <= set(val)
+    for src in ('sensors', 'truth'):  # Fig. 8 over the default held-out 50-wingbeat experiments
         entry = val[src]
-        assert entry['n_experiments'] == 20 and entry['n_wingbeats'] == 50
+        assert entry['n_experiments'] == n_val and entry['n_wingbeats'] == 50
         assert not entry['nrmse_undefined']
         for k in entry['median']:
             assert 0 < entry['median'][k] <= entry['p90'][k] <= entry['worst'][k]
@@ -60,7 +62,7 @@ def test_batch_campaign_identifies_the_plants_torque_map_and_writes_the_report(t
     assert model.provenance['source'] == 'batch' and model.provenance['noiseless_sensors']
     text = '\n'.join(summary_lines(summary))
     assert 'model (structured fit, from batch) written to' in text
-    assert 'validation median nRMSE (truth, 20 experiments)' in text
+    assert f'validation median nRMSE (truth, {n_val} experiments)' in text
 
 
 def _bags(tmp_path, n: int, drift_deg: float = 0.0, excite: bool = True) -> list:

@@ -122,7 +122,7 @@ def test_unknown_keys_are_refused_with_the_nearest(capsys, tmp_path, change, wor
     (lambda c: c['nodes']['excitation']['parameters'].update(hold_wingbeats=0),
      ['nodes.excitation.parameters.hold_wingbeats', '= 0', 'an integer in [1, 100000]']),
     (lambda c: c['nodes']['excitation']['parameters'].update(distribution='normal'),
-     ["'normal'", "one of ['uniform', 'gaussian', 'prbs']"]),
+     ["'normal'", "one of ['uniform', 'gaussian', 'prbs', 'square']"]),
     (lambda c: c['nodes']['excitation']['parameters'].update(amplitude=[0.1, 0.1]),
      ['amplitude', 'has 2 entries', 'a list of 3 floats']),
     (_set('run', mode='fast'), ['run.mode', "'fast'", "one of ['lockstep', 'paced']"]),

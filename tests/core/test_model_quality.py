@@ -5,6 +5,7 @@ regression with known noise, interval coverage on synthetic data from a known LT
 normal-theory agreement rate of independent estimates, and exact predictions of an exact model.
 """
 
+from dataclasses import replace
 from math import erf, sqrt
 
 import numpy as np
@@ -12,7 +13,8 @@ import pytest
 
 from mfi_control.errors import ControlConfigError, InsufficientDataError
 from mfi_control.excitation import ExcitationConfig, RandomExcitation
-from mfi_control.experiments import ExperimentRecord
+from mfi_control.experiments import ExperimentRecord, PlanConfig, fly_batch
+from mfi_control.fit_report import FitRequest, held_out
 from mfi_control.identification import Segment, predict_open_loop, validate_open_loop
 from mfi_control.uncertainty import (
     Z_95,
@@ -21,7 +23,11 @@ from mfi_control.uncertainty import (
     interval_agreement,
     ols_covariance,
 )
-from mfi_control.validation import validation_distribution
+from mfi_control.validation import (
+    VALIDATION_AMPLITUDE,
+    VALIDATION_DISTRIBUTION,
+    validation_distribution,
+)
 
 pytestmark = pytest.mark.core
 
@@ -249,3 +255,25 @@ def test_fit_uncertainty_cluster_intervals_cover_a_known_lti_model_and_are_in_th
     np.testing.assert_allclose(d['A_se'], unc.A_se)
     np.testing.assert_allclose(d['A_ci95_cluster'], unc.A_ci_cluster())
     np.testing.assert_allclose(d['B_se_cluster'], unc.B_se_cluster)
+
+
+def test_default_validation_moves_every_angle_comparably_and_stays_near_hover():
+    # Issue 11: with random-walk inputs one angle could barely move while the others left the
+    # near-hover range, and that angle's range-normalised error set the 90th percentile. The
+    # default 'square' design must move the least-moved angle of every experiment by at least a
+    # fifth of the most-moved one, and keep every angle inside the fit's near-hover gate.
+    plan = PlanConfig()
+
+    def ranges(amplitude, distribution):
+        exps = [replace(e, excitation=replace(e.excitation, distribution=distribution))
+                for e in held_out(plan, FitRequest(out='unused.yaml', validation_experiments=30,
+                                                   validation_amplitude=amplitude))]
+        recs = fly_batch(exps, True, plan.frequency_hz)
+        angles = np.array([r.truth[:, :3] for r in recs])
+        return np.ptp(angles, axis=1), np.max(np.abs(angles))
+    span, peak = ranges(VALIDATION_AMPLITUDE, VALIDATION_DISTRIBUTION)
+    assert np.min(span.min(axis=1) / span.max(axis=1)) > 0.2
+    assert peak < plan.max_angle_rad
+    former, former_peak = ranges((0.0045, 0.018, 0.0022), 'uniform')  # the design before
+    assert np.min(former.min(axis=1) / former.max(axis=1)) < 0.2
+    assert former_peak > plan.max_angle_rad

@@ -28,6 +28,8 @@ from .errors import ControlConfigError
 __all__ = [
     'BASES',
     'DISTRIBUTIONS',
+    'SQUARE_JITTER',
+    'SQUARE_PERIOD_BLOCKS',
     'DeterministicSchedule',
     'ExcitationConfig',
     'InitialConditionConfig',
@@ -37,8 +39,19 @@ __all__ = [
 ]
 
 # 'uniform': offset + amplitude * U(-1, 1); 'gaussian': offset + amplitude * N(0, 1), clipped to
-# the admissible box; 'prbs': offset +- amplitude with a random sign per hold block (PRBS-like).
-DISTRIBUTIONS = ('uniform', 'gaussian', 'prbs')
+# the admissible box; 'prbs': offset +- amplitude with a random sign per hold block (PRBS-like);
+# 'square': offset + amplitude * s * w(j) * U(0.5, 1.5), the sign w(j) of block j a square wave
+# of SQUARE_PERIOD_BLOCKS blocks (+1 for the first and last quarter of each period, -1 between)
+# and s a random sign per input drawn once per experiment. The held inputs integrate to a rate
+# that swings about its start like a triangle wave instead of random-walking, so every axis moves
+# by a similar, bounded amount (the Fig. 8 validation design, docs/identification.md).
+DISTRIBUTIONS = ('uniform', 'gaussian', 'prbs', 'square')
+#: 'square': blocks per period of the sign wave. 16 blocks of the 3-wingbeat hold are 48 wingbeats:
+#: one swing of each angle over a 50-wingbeat validation experiment (Fig. 8).
+SQUARE_PERIOD_BLOCKS = 16
+#: 'square': each block's magnitude is amplitude times U(low, high) (mean 1), so the experiments
+#: differ in more than their signs.
+SQUARE_JITTER = (0.5, 1.5)
 
 # Coordinates of the random draw d = (d0, d1, d2):
 # 'inputs': u = d, each kinematic parameter drawn on its own (what the excitation node's random
@@ -75,9 +88,10 @@ class ExcitationConfig:
         One of :data:`DISTRIBUTIONS`.
     amplitude : tuple of 3 float
         Per input (gamma, alpha_l, alpha_r), in [0, 1]: the half-width (uniform), the standard
-        deviation (gaussian) or the level (prbs). Default 0.5: half the admissible range, enough to
-        excite every input well above the sensor noise while keeping 20-30 wingbeat experiments
-        near hover (an assumed starting point, checked by the identification's condition number).
+        deviation (gaussian), the level (prbs) or the mean level (square). Default 0.5: half the
+        admissible range, enough to excite every input well above the sensor noise while keeping
+        20-30 wingbeat experiments near hover (an assumed starting point, checked by the
+        identification's condition number).
     hold_wingbeats : int
         Each drawn value is held this many wingbeats (>= 1). Default 3: holds longer than the
         thorax settling time (2-3 wingbeats, paper Sec. IV) so each step is seen at steady state.
@@ -178,8 +192,14 @@ class RandomExcitation:
             draw = rng.uniform(-1.0, 1.0, _N_INPUTS)
         elif dist == 'gaussian':
             draw = rng.standard_normal(_N_INPUTS)
-        else:  # 'prbs'
+        elif dist == 'prbs':
             draw = np.where(rng.integers(0, 2, _N_INPUTS) == 1, 1.0, -1.0)
+        else:  # 'square': the experiment's signs, the block's place in the wave, a jitter
+            once = np.random.default_rng([self.config.seed, self.stream])
+            signs = once.integers(0, 2, _N_INPUTS)
+            q, quarter = j % SQUARE_PERIOD_BLOCKS, SQUARE_PERIOD_BLOCKS // 4
+            wave = 1.0 if q < quarter or q >= 3 * quarter else -1.0
+            draw = np.where(signs == 1, 1.0, -1.0) * wave * rng.uniform(*SQUARE_JITTER, _N_INPUTS)
         d = self._amplitude * draw
         if self.config.basis == 'torque':
             d = np.array([d[0], d[1] + d[2], d[1] - d[2]])

@@ -93,7 +93,9 @@ class PlanConfig:
     Parameters
     ----------
     n_experiments : int
-        Number of experiments (>= 1).
+        Number of experiments (>= 1). Default 256: at 128 the A21 entries of the yaw-rate row
+        scatter by +-0.04 between campaigns (their standard error ~0.02), which put the yaw
+        error of one campaign in five above the validation targets (docs/identification.md).
     n_wingbeats : int
         Wingbeats per experiment (>= 3). Default 20: open loop the plant is neutrally stable in
         rate (no aerodynamic damping of body rotation, docs/plant.md), so the angles random-walk
@@ -129,7 +131,7 @@ class PlanConfig:
         The plant's thorax steady state and hover orbit are those of ``frequency_hz``.
     """
 
-    n_experiments: int = 128
+    n_experiments: int = 256
     n_wingbeats: int = 20
     excitation: ExcitationConfig = field(
         default_factory=lambda: ExcitationConfig(

@@ -32,6 +32,7 @@ __all__ = [
     'MEDIAN_TARGET',
     'P90_TARGET',
     'VALIDATION_AMPLITUDE',
+    'VALIDATION_DISTRIBUTION',
     'VALIDATION_EXPERIMENTS',
     'VALIDATION_INITIAL',
     'VALIDATION_LEAD_IN_WINGBEATS',
@@ -45,19 +46,27 @@ __all__ = [
 
 #: Fig. 8: a 50-wingbeat validation experiment.
 VALIDATION_WINGBEATS = 50
-#: Default validation inputs (issue 11, docs/identification.md): the campaign's torque basis scaled
-#: so each axis gains about the same rate per hold (0.45 rad/s: 33 x 3 x 0.0045 roll,
-#: 5.2 x 3 x 0.018 pitch, 44 x 3 x 0.0022 yaw) and 50 open-loop wingbeats stay near hover (90% of
-#: the experiments within 19 deg; the former (0.006, 0.06, 0.008) left 10% beyond 32-50 deg, where
-#: Euler kinematics and gyroscopic coupling dominate, and barely moved roll).
-VALIDATION_AMPLITUDE = (0.0045, 0.018, 0.0022)
+#: Default validation inputs (issue 11, docs/identification.md): the campaign's torque basis,
+#: 'square' blocks (mfi_control.excitation: each held input's sign a square wave over the
+#: experiment, its magnitude jittered), so each angle swings once, about its start and by a similar
+#: amount (90% of the experiments move every angle by more than 2.5 deg, none beyond 13 deg). The
+#: random-walk design before ('uniform', (0.0045, 0.018, 0.0022)) left one angle barely moving in a
+#: tenth of the experiments while the others went to 15-30 deg: that angle's range-normalised error
+#: set the 90th percentile (25-30% on 6 of 20 campaigns).
+VALIDATION_DISTRIBUTION = 'square'
+#: Mean level per (roll, pitch, yaw) torque direction: the same rate gain per hold on every axis
+#: (0.22 rad/s: 33 x 3 x 0.00225 roll, 5.2 x 3 x 0.009 pitch, 44 x 3 x 0.0011 yaw), half the
+#: former uniform half-widths (1.5x this raised the median yaw error 5 -> 8% and the excursions
+#: to 16 deg).
+VALIDATION_AMPLITUDE = (0.00225, 0.009, 0.0011)
 #: Wingbeats flown at trim before the validation inputs start: the first wingbeat's command acts
 #: on the rate after it too (delayed input), which an open-loop prediction from the first state
 #: cannot know; at trim there is nothing to miss (median roll error 8% -> 3%, issue 11).
 VALIDATION_LEAD_IN_WINGBEATS = 1
-#: Held-out validation experiments (issue 11: the error as a distribution; >= 20 so a 90th
-#: percentile is set by more than one draw).
-VALIDATION_EXPERIMENTS = 20
+#: Held-out validation experiments (issue 11: the error as a distribution, >= 20). 100: a 90th
+#: percentile over 20 draws is set by the second-worst experiment and scattered by a factor of two
+#: between draws of the same model (docs/identification.md); over 100 it is the 11th worst.
+VALIDATION_EXPERIMENTS = 100
 #: Validation initial state: half-widths 2 deg and 0.05 rad/s (a near-hover start; larger rates
 #: drift the 50-wingbeat record out of the linear range by themselves).
 VALIDATION_INITIAL = InitialConditionConfig(angle_amplitude_rad=0.035, rate_amplitude_rad_s=0.05)
@@ -243,11 +252,14 @@ def validation_plan(
     initial: InitialConditionConfig = VALIDATION_INITIAL,
     n_experiments: int = VALIDATION_EXPERIMENTS,
     lead_in_wingbeats: int = VALIDATION_LEAD_IN_WINGBEATS,
+    distribution: str = VALIDATION_DISTRIBUTION,
 ) -> PlanConfig:
     """The held-out experiments of Fig. 8 (fly them with ``plan_experiments(.., offset=n)``, so
-    their seeds and initial draw are disjoint from the fit's): smaller inputs after a lead-in at
-    trim, a near-hover start, no gate (the whole record is predicted)."""
+    their seeds and initial draw are disjoint from the fit's): smaller square-wave inputs
+    (:data:`VALIDATION_DISTRIBUTION`) after a lead-in at trim, a near-hover start, no gate (the
+    whole record is predicted)."""
     return replace(plan, n_experiments=n_experiments, n_wingbeats=wingbeats, initial=initial,
                    excitation=replace(plan.excitation, amplitude=tuple(amplitude),
+                                      distribution=distribution,
                                       lead_in_wingbeats=lead_in_wingbeats),
                    max_angle_rad=np.inf)
