@@ -34,6 +34,11 @@ from mfi_control.position_identify import (
     write_hover_model,
 )
 
+#: Attitude experiments of the hover campaign: 128, the campaign of the shipped hover model
+#: (config/hover_model.yaml), so the default command reproduces it; the attitude
+#: identification's own default is 256 since issue 11 (docs/identification.md).
+HOVER_ATTITUDE_EXPERIMENTS = 128
+
 
 def parser() -> OneLineParser:
     p = OneLineParser(prog='identify_position', description=' '.join(__doc__.splitlines()[:2]))
@@ -49,7 +54,7 @@ def parser() -> OneLineParser:
                        help='attitude regressors from the calibrated sensors')
         if name == 'campaign':
             s.add_argument('--seed', type=int, default=0)
-            s.add_argument('--experiments', type=int, default=PlanConfig().n_experiments,
+            s.add_argument('--experiments', type=int, default=HOVER_ATTITUDE_EXPERIMENTS,
                            help='attitude experiments (20 wingbeats each)')
             s.add_argument('--flights', type=int, default=TranslationPlan().n_flights)
             s.add_argument('--wingbeats', type=int, default=TranslationPlan().n_wingbeats,
