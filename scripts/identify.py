@@ -12,10 +12,9 @@ scenarios/identify.yaml, `--jobs` graphs each on its own ROS domain, each flying
 experiments as flights with a plant reset between, a bag per graph), then 100 held-out
 50-wingbeat validation experiments (Fig. 8 as a distribution, issue 11), then the fit with its
 parameter intervals. `--batch` flies the same plan in-process (mfi_control.experiments.fly_batch:
-same seeds, initial conditions, inputs). `fit` fits bags you
-have (each once). `seeds` runs batch campaigns over seeds (validation statistics and the 95%
-intervals' containment); `validate` validates a model file on the batch path. A progress bar goes
-to stderr. Needs `source scripts/env.sh`.
+same seeds, initial conditions, inputs). `fit` fits bags you have (each once). `seeds` runs
+batch campaigns over seeds (validation statistics and the 95% intervals' containment); `validate`
+validates a model file on the batch path. A progress bar goes to stderr. Needs scripts/env.sh.
 
 Writes the model YAML and, in the report folder (default <out>.report/), validation_fig8.png,
 validation_fig8_truth.png and identify.json; nothing when the fit is refused.
@@ -30,6 +29,7 @@ import sys
 import numpy as np
 
 from mfi_bringup.campaign_graph import CampaignError, campaign_graph
+from mfi_control import validation as val
 from mfi_control.cli import OneLineParser, guarded, say
 from mfi_control.excitation import DISTRIBUTIONS, ExcitationConfig, InitialConditionConfig
 from mfi_control.experiments import PlanConfig
@@ -45,7 +45,6 @@ from mfi_control.fit_report import (
     validate_model,
     validation_lines,
 )
-from mfi_control.validation import VALIDATION_AMPLITUDE, VALIDATION_EXPERIMENTS
 
 
 def _floats3(text: str) -> tuple[float, float, float]:
@@ -82,8 +81,10 @@ def parser() -> OneLineParser:
                        help='initial angle half-width')
         s.add_argument('--rate', type=float, default=d.initial.rate_amplitude_rad_s,
                        help='initial mean-rate half-width [rad/s]')
-        s.add_argument('--validation-amplitude', type=_floats3, default=VALIDATION_AMPLITUDE)
-        s.add_argument('--validation-experiments', type=int, default=VALIDATION_EXPERIMENTS,
+        s.add_argument('--validation-amplitude', type=_floats3, default=val.VALIDATION_AMPLITUDE)
+        s.add_argument('--validation-distribution', default=val.VALIDATION_DISTRIBUTION,
+                       choices=DISTRIBUTIONS, help='held-out inputs (uniform: before issue 11)')
+        s.add_argument('--validation-experiments', type=int, default=val.VALIDATION_EXPERIMENTS,
                        help="held-out validation experiments (seeds after the fit's)")
         if name == 'validate':
             s.add_argument('--model', default=str(SHIPPED_MODEL), help='model YAML to validate')
@@ -122,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         request = FitRequest(out=a.out, report_dir=a.report_dir, fit=a.fit,
                              input_lag=not a.no_input_lag,
                              validation_amplitude=a.validation_amplitude,
+                             validation_distribution=a.validation_distribution,
                              validation_experiments=a.validation_experiments,
                              command='scripts/identify.py ' + shlex.join(argv),
                              noiseless=getattr(a, 'noiseless', False))

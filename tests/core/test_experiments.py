@@ -16,6 +16,7 @@ from mfi_control.experiments import (
     plan_experiments,
     plan_segments,
 )
+from mfi_control.fit_report import FitRequest, held_out
 from mfi_control.identification import Segment, predict_open_loop, validate_open_loop
 from mfi_control.validation import VALIDATION_EXPERIMENTS, validation_plan
 
@@ -42,6 +43,8 @@ def test_plan_is_pure_and_validation_is_a_fresh_ungated_experiment():
     assert v.index == 4 and v.n_wingbeats == 50 and v.sensor_seed == 7
     assert len(rest) == VALIDATION_EXPERIMENTS - 1 and VALIDATION_EXPERIMENTS >= 20  # issue 11
     assert v.excitation.distribution == 'square' and PlanConfig().n_experiments == 256
+    former = held_out(plan, FitRequest(out='m.yaml', validation_distribution='uniform'))
+    assert former[0].excitation.distribution == 'uniform' and former[0].sensor_seed == 7
     assert {e.sensor_seed for e in (v, *rest)}.isdisjoint(e.sensor_seed for e in a)
     assert v.excitation.lead_in_wingbeats == 1 and v.commands(1)[0].tolist() == [0.0, 0.0, 0.0]
     assert validation_plan(plan).max_angle_rad == np.inf

@@ -38,6 +38,7 @@ from .validation import (
     MEDIAN_TARGET,
     P90_TARGET,
     VALIDATION_AMPLITUDE,
+    VALIDATION_DISTRIBUTION,
     VALIDATION_EXPERIMENTS,
     plot_validation_distribution,
     validation_distribution,
@@ -63,7 +64,8 @@ class FitRequest:
 
     out : model YAML to write; report_dir : figures and identify.json (default <out>.report);
     fit : which fit becomes the model (:data:`FIT_KINDS`); input_lag : the delayed-input term;
-    identification : regression checks; validation_amplitude : inputs of the Fig. 8 experiments;
+    identification : regression checks; validation_amplitude, validation_distribution : inputs of
+    the Fig. 8 experiments (mfi_control.excitation.DISTRIBUTIONS);
     validation_experiments : how many held-out experiments a campaign flies (>= 1);
     command : the command line (provenance); noiseless : zero sensor noise (campaigns).
     """
@@ -74,6 +76,7 @@ class FitRequest:
     input_lag: bool = True
     identification: IdentificationConfig | None = None
     validation_amplitude: tuple[float, float, float] = VALIDATION_AMPLITUDE
+    validation_distribution: str = VALIDATION_DISTRIBUTION
     validation_experiments: int = VALIDATION_EXPERIMENTS
     command: str = ''
     noiseless: bool = False
@@ -152,7 +155,7 @@ def fit_and_write(
         'command': request.command,
         'config': plan.as_dict(),
         'validation_config': validation_plan(
-            plan, request.validation_amplitude,
+            plan, request.validation_amplitude, distribution=request.validation_distribution,
             n_experiments=len(validation) or request.validation_experiments).as_dict(),
         'seed': int(plan.seed),
         'noiseless_sensors': bool(request.noiseless),
@@ -194,6 +197,7 @@ def fit_bags(
 def held_out(plan: PlanConfig, request: FitRequest) -> list:
     """The held-out validation experiments of a campaign with ``plan`` (after the fit's)."""
     vplan = validation_plan(plan, request.validation_amplitude,
+                            distribution=request.validation_distribution,
                             n_experiments=request.validation_experiments)
     return plan_experiments(vplan, offset=plan.n_experiments)
 
