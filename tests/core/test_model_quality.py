@@ -13,9 +13,20 @@ import pytest
 
 from mfi_control.errors import ControlConfigError, InsufficientDataError
 from mfi_control.excitation import ExcitationConfig, RandomExcitation
-from mfi_control.experiments import ExperimentRecord, PlanConfig, fly_batch
+from mfi_control.experiments import (
+    ExperimentRecord,
+    PlanConfig,
+    fly_batch,
+    plan_experiments,
+    plan_segments,
+)
 from mfi_control.fit_report import FitRequest, held_out
-from mfi_control.identification import Segment, predict_open_loop, validate_open_loop
+from mfi_control.identification import (
+    Segment,
+    identify,
+    predict_open_loop,
+    validate_open_loop,
+)
 from mfi_control.uncertainty import (
     Z_95,
     cluster_covariance,
@@ -24,8 +35,11 @@ from mfi_control.uncertainty import (
     ols_covariance,
 )
 from mfi_control.validation import (
+    MEDIAN_TARGET,
+    P90_TARGET,
     VALIDATION_AMPLITUDE,
     VALIDATION_DISTRIBUTION,
+    VALIDATION_EXPERIMENTS,
     validation_distribution,
 )
 
@@ -277,3 +291,18 @@ def test_default_validation_moves_every_angle_comparably_and_stays_near_hover():
     former, former_peak = ranges((0.0045, 0.018, 0.0022), 'uniform')  # the design before
     assert np.min(former.min(axis=1) / former.max(axis=1)) < 0.2
     assert former_peak > plan.max_angle_rad
+
+
+def test_a_default_campaign_of_a_fresh_seed_meets_the_targets():
+    # Issue 11 item 1 for one campaign seed used nowhere else (20 more in docs/identification.md,
+    # `scripts/identify.py seeds`): default plan and fit, sensor noise on, the default held-out
+    # set; the library calls of fit_report.campaign_batch without its figures and bootstrap.
+    plan = PlanConfig(seed=31000, excitation=replace(PlanConfig().excitation, seed=31000))
+    request = FitRequest(out='unused.yaml')
+    records = fly_batch(plan_experiments(plan), False, plan.frequency_hz)
+    model = identify(plan_segments(records, plan), plan.period_s, request.identification,
+                     request.input_lag).structured
+    held = fly_batch(held_out(plan, request), False, plan.frequency_hz)
+    truth = validation_distribution(model.A, model.B, held).truth
+    assert truth.nrmse.shape[0] == VALIDATION_EXPERIMENTS
+    assert np.all(truth.median[:3] < MEDIAN_TARGET) and np.all(truth.p90[:3] < P90_TARGET)
