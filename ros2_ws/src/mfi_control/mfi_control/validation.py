@@ -49,7 +49,7 @@ VALIDATION_WINGBEATS = 50
 #: Default validation inputs (issue 11, docs/identification.md): the campaign's torque basis,
 #: 'square' blocks (mfi_control.excitation: each held input's sign a square wave over the
 #: experiment, its magnitude jittered), so each angle swings once, about its start and by a similar
-#: amount (90% of the experiments move every angle by more than 2.5 deg, none beyond 13 deg). The
+#: amount (90% of the experiments move each angle by more than 2.5 deg; at most 12 deg). The
 #: random-walk design before ('uniform', (0.0045, 0.018, 0.0022)) left one angle barely moving in a
 #: tenth of the experiments while the others went to 15-30 deg: that angle's range-normalised error
 #: set the 90th percentile (25-30% on 6 of 20 campaigns).
