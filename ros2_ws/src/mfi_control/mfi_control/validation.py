@@ -52,12 +52,12 @@ VALIDATION_WINGBEATS = 50
 #: amount (90% of the experiments move each angle by more than 2.5 deg; at most 12 deg). The
 #: random-walk design before ('uniform', (0.0045, 0.018, 0.0022)) left one angle barely moving in a
 #: tenth of the experiments while the others went to 15-30 deg: that angle's range-normalised error
-#: set the 90th percentile (25-30% on 6 of 20 campaigns).
+#: set the 90th percentile (23-30% on 6 of 20 campaigns).
 VALIDATION_DISTRIBUTION = 'square'
 #: Mean level per (roll, pitch, yaw) torque direction: the same rate gain per hold on every axis
-#: (0.22 rad/s: 33 x 3 x 0.00225 roll, 5.2 x 3 x 0.009 pitch, 44 x 3 x 0.0011 yaw), half the
-#: former uniform half-widths (1.5x this raised the median yaw error 5 -> 8% and the excursions
-#: to 16 deg).
+#: (0.22 rad/s: 33 x 3 x 0.00225 roll, 5.2 x 3 x 0.009 pitch, 44 x 3 x 0.0011 yaw), the mean
+#: magnitude of the former uniform inputs (half their half-widths); 1.5x this raised the median
+#: yaw error 5 -> 8% and the excursions to 16 deg.
 VALIDATION_AMPLITUDE = (0.00225, 0.009, 0.0011)
 #: Wingbeats flown at trim before the validation inputs start: the first wingbeat's command acts
 #: on the rate after it too (delayed input), which an open-loop prediction from the first state
