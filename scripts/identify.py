@@ -1,21 +1,20 @@
 #!/usr/bin/env python3
 """System identification of Eq. 12 (issue 6): fly experiments, record bags, fit A and B.
 
-    scripts/identify.py campaign --experiments 128 --wingbeats 20 --jobs 2 --out model.yaml
-    scripts/identify.py campaign --batch --experiments 128 --out model.yaml    # in-process path
+    scripts/identify.py campaign --experiments 256 --wingbeats 20 --jobs 2 --out model.yaml
+    scripts/identify.py campaign --batch --out model.yaml    # in-process path, same defaults
     scripts/identify.py fit runs/identify-*/exp_*/bag --out model.yaml         # existing bags
     scripts/identify.py seeds --seeds 0,11,22 --report-dir /tmp/seeds  # batch, over seeds
     scripts/identify.py validate --model model.yaml    # a model file's validation distribution
 
 `campaign` flies N open-loop experiments THROUGH THE NODE GRAPH (mfi_bringup.campaign_graph:
 scenarios/identify.yaml, `--jobs` graphs each on its own ROS domain, each flying its share of the
-experiments as flights with a plant reset between, a bag per graph), then 20 held-out
+experiments as flights with a plant reset between, a bag per graph), then 100 held-out
 50-wingbeat validation experiments (Fig. 8 as a distribution, issue 11), then the fit with its
 parameter intervals. `--batch` flies the same plan in-process (mfi_control.experiments.fly_batch:
-same seeds, initial conditions, inputs). `fit` fits bags you
-have (each once). `seeds` runs batch campaigns over seeds (validation statistics and the 95%
-intervals' containment); `validate` validates a model file on the batch path. A progress bar goes
-to stderr. Needs `source scripts/env.sh`.
+same seeds, initial conditions, inputs). `fit` fits bags you have (each once). `seeds` runs
+batch campaigns over seeds (validation statistics and the 95% intervals' containment); `validate`
+validates a model file on the batch path. A progress bar goes to stderr. Needs scripts/env.sh.
 
 Writes the model YAML and, in the report folder (default <out>.report/), validation_fig8.png,
 validation_fig8_truth.png and identify.json; nothing when the fit is refused.
@@ -30,8 +29,9 @@ import sys
 import numpy as np
 
 from mfi_bringup.campaign_graph import CampaignError, campaign_graph
+from mfi_control import validation as val
 from mfi_control.cli import OneLineParser, guarded, say
-from mfi_control.excitation import ExcitationConfig, InitialConditionConfig
+from mfi_control.excitation import DISTRIBUTIONS, ExcitationConfig, InitialConditionConfig
 from mfi_control.experiments import PlanConfig
 from mfi_control.fit_report import (
     FIT_KINDS,
@@ -45,7 +45,6 @@ from mfi_control.fit_report import (
     validate_model,
     validation_lines,
 )
-from mfi_control.validation import VALIDATION_AMPLITUDE, VALIDATION_EXPERIMENTS
 
 
 def _floats3(text: str) -> tuple[float, float, float]:
@@ -72,7 +71,7 @@ def parser() -> OneLineParser:
         s.add_argument('--seed', type=int, default=d.seed)
         s.add_argument('--experiments', type=int, default=d.n_experiments)
         s.add_argument('--distribution', default=d.excitation.distribution,
-                       choices=['uniform', 'gaussian', 'prbs'])
+                       choices=DISTRIBUTIONS)
         s.add_argument('--basis', default=d.excitation.basis, choices=['inputs', 'torque'])
         s.add_argument('--amplitude', type=_floats3, default=d.excitation.amplitude,
                        help='a or a0,a1,a2 (per input, or per roll,pitch,yaw in the torque basis)')
@@ -82,8 +81,10 @@ def parser() -> OneLineParser:
                        help='initial angle half-width')
         s.add_argument('--rate', type=float, default=d.initial.rate_amplitude_rad_s,
                        help='initial mean-rate half-width [rad/s]')
-        s.add_argument('--validation-amplitude', type=_floats3, default=VALIDATION_AMPLITUDE)
-        s.add_argument('--validation-experiments', type=int, default=VALIDATION_EXPERIMENTS,
+        s.add_argument('--validation-amplitude', type=_floats3, default=val.VALIDATION_AMPLITUDE)
+        s.add_argument('--validation-distribution', default=val.VALIDATION_DISTRIBUTION,
+                       choices=DISTRIBUTIONS, help='held-out inputs (uniform: before issue 11)')
+        s.add_argument('--validation-experiments', type=int, default=val.VALIDATION_EXPERIMENTS,
                        help="held-out validation experiments (seeds after the fit's)")
         if name == 'validate':
             s.add_argument('--model', default=str(SHIPPED_MODEL), help='model YAML to validate')
@@ -122,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         request = FitRequest(out=a.out, report_dir=a.report_dir, fit=a.fit,
                              input_lag=not a.no_input_lag,
                              validation_amplitude=a.validation_amplitude,
+                             validation_distribution=a.validation_distribution,
                              validation_experiments=a.validation_experiments,
                              command='scripts/identify.py ' + shlex.join(argv),
                              noiseless=getattr(a, 'noiseless', False))
