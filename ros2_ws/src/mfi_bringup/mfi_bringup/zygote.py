@@ -49,7 +49,7 @@ from typing import Any
 #: What every node imports (measured: 0.25 s of CPU for numpy and rclpy, per process).
 COMMON_PRELOAD = ('numpy', 'rclpy', 'rclpy.node', 'rclpy.qos', 'rclpy.executors',
                   'rclpy.experimental', 'mfi_msgs.msg', 'mfi_msgs.srv', 'mfi_common.ros.runner',
-                  'mfi_common.ros.barrier', 'mfi_common.ros.conversions')
+                  'mfi_common.ros.barrier', 'mfi_common.ros.conversions', 'scipy.linalg')
 #: Linux prctl option: deliver a signal to this process when its parent dies.
 PR_SET_PDEATHSIG = 1
 #: sigset_t size of glibc [bytes] (LTTng-UST's fork hooks save the signal mask there).

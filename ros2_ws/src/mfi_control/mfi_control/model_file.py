@@ -288,7 +288,9 @@ def load_model(path: str | Path) -> IdentifiedModel:
     """
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text())
+        # libyaml's safe loader where PyYAML has it: the same documents, ~10x faster on the
+        # shipped model's provenance block (0.05 s of the controller's start in pure Python).
+        data = yaml.load(path.read_text(), Loader=getattr(yaml, 'CSafeLoader', yaml.SafeLoader))
     except OSError as exc:
         raise ModelFileError(f'{path}: cannot read model file ({exc})') from exc
     except yaml.YAMLError as exc:

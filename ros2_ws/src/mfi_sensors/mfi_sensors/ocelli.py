@@ -53,7 +53,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cache, cached_property
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -65,9 +65,7 @@ from .errors import (
     require_range,
 )
 from .noise import NoiseModel
-
-if TYPE_CHECKING:
-    from scipy.interpolate import CubicSpline
+from .spline import UniformCubicSpline
 
 # Receptor elevation above the body x-y plane: 30 deg is the common choice in ocellar models
 # [physics notes, "Four receptors at 30 deg elevation, 90 deg apart"].
@@ -347,11 +345,9 @@ class Ocelli:
         return float(g[0] - g[1])
 
     @cached_property
-    def _spline(self) -> CubicSpline:
-        from scipy.interpolate import CubicSpline  # here: scipy only when a spline is built
-
+    def _spline(self) -> UniformCubicSpline:
         grid = np.linspace(-1.0, 1.0, RESPONSE_GRID_POINTS)
-        return CubicSpline(grid, self.response(grid))
+        return UniformCubicSpline(grid, self.response(grid))
 
     @cached_property
     def _spline_table(self) -> tuple[float, float, NDArray[np.float64]]:
@@ -457,30 +453,50 @@ def _derive_constants(oc: Ocelli) -> Proposition1Constants:
     ce, se = np.cos(oc.config.elevation_rad), np.sin(oc.config.elevation_rad)
     k_o = float(2.0 * ce * oc._spline(se, 1))
 
-    def gain(p: NDArray[np.float64]) -> float:
-        r33 = np.clip(p[0], -1.0, 1.0)
-        frac = np.clip(p[1], 0.0, 1.0)
-        return float(oc.secant_gain(r33, frac * np.sqrt(max(1.0 - r33**2, 0.0))))
+    def gain(r33: NDArray[np.float64], frac: NDArray[np.float64]) -> NDArray[np.float64]:
+        return oc.secant_gain(r33, frac * np.sqrt(np.maximum(1.0 - r33**2, 0.0)))
 
     r33 = np.linspace(-1.0, 1.0, SECANT_GRID_R33)
     frac = np.linspace(0.0, 1.0, SECANT_GRID_FRAC)
     R33, F = np.meshgrid(r33, frac, indexing='ij')
-    K = oc.secant_gain(R33, F * np.sqrt(np.maximum(1.0 - R33**2, 0.0)))
-    from scipy.optimize import minimize
-
-    bounds = [(-1.0, 1.0), (0.0, 1.0)]
+    K = gain(R33, F)
+    steps = (r33[1] - r33[0], frac[1] - frac[0])
     extremes = []
     for sign, idx in ((1.0, np.argmin(K)), (-1.0, np.argmax(K))):
         i, j = np.unravel_index(idx, K.shape)
-        res = minimize(
-            lambda p, s=sign: s * gain(p),
-            x0=np.array([R33[i, j], F[i, j]]),
-            method='L-BFGS-B',
-            bounds=bounds,
-        )
-        best = min(sign * K[i, j], res.fun)
-        extremes.append(float(sign * best))
+        extremes.append(sign * _polish(lambda a, b, s=sign: s * gain(a, b),
+                                       (R33[i, j], F[i, j]), steps))
     return Proposition1Constants(k_min=extremes[0], k_o=k_o, k_max=extremes[1])
+
+
+# Polishing of a grid extremum (_polish): each round evaluates a POLISH_POINTS^2 grid spanning
+# +-1 current step around the best point so far, then shrinks the step by POLISH_SHRINK; after
+# POLISH_ROUNDS the step is 4^-30 of the coarse grid's, far below what the spline resolves. It
+# replaces scipy's L-BFGS-B (the same extremes to 1e-9, tests/core/test_sensors_ocelli.py) so that
+# the node's start imports no scipy.optimize (docs/performance.md).
+POLISH_POINTS = 9
+POLISH_SHRINK = 4.0
+POLISH_ROUNDS = 30
+
+
+def _polish(f, start: tuple[float, float], steps: tuple[float, float]) -> float:
+    """Minimum of f(r33, frac) (vectorised) near `start` on [-1, 1] x [0, 1] by local grids:
+    within 4/3 of `steps` of it (the rounds' half-widths sum to that), where the extremum of a
+    smooth function lies when `start` is the best point of a grid of those steps."""
+    best = np.array(start, dtype=float)
+    best_val = float(f(best[:1], best[1:])[0])
+    h = np.array(steps, dtype=float)
+    offsets = np.linspace(-1.0, 1.0, POLISH_POINTS)
+    for _ in range(POLISH_ROUNDS):
+        a = np.clip(best[0] + h[0] * offsets, -1.0, 1.0)
+        b = np.clip(best[1] + h[1] * offsets, 0.0, 1.0)
+        A, B = np.meshgrid(a, b, indexing='ij')
+        vals = f(A.ravel(), B.ravel())
+        k = int(np.argmin(vals))
+        if vals[k] < best_val:
+            best_val, best = float(vals[k]), np.array([A.ravel()[k], B.ravel()[k]])
+        h /= POLISH_SHRINK
+    return best_val
 
 
 def proposition1_constants(config: OcelliConfig | None = None) -> Proposition1Constants:
@@ -489,8 +505,8 @@ def proposition1_constants(config: OcelliConfig | None = None) -> Proposition1Co
     ``y1 = G(a + h) - G(a - h)`` with ``a = sin(e) r33``, ``h = cos(e) r32`` (likewise ``y2`` with
     ``r31``); the ratio ``y / r`` is a secant slope of the monotone response ``G`` and is bounded,
     over the unit disc ``r32^2 + r33^2 <= 1``, by the values found here (grid search over the disc
-    polished with L-BFGS-B on a cubic spline of ``G``). ``k_o = 2 cos(e) G'(sin(e))`` is the
-    limit as ``r33 -> 1``.
+    polished by shrinking local grids, :func:`_polish`, on a cubic spline of ``G``).
+    ``k_o = 2 cos(e) G'(sin(e))`` is the limit as ``r33 -> 1``.
 
     Parameters
     ----------

@@ -39,8 +39,8 @@
       <builtin>
         <discovery_config>
           <initialAnnouncements>
-            <count>100</count>
-            <period><sec>0</sec><nanosec>100000000</nanosec></period>
+            <count>200</count>
+            <period><sec>0</sec><nanosec>50000000</nanosec></period>
           </initialAnnouncements>
         </discovery_config>
       </builtin>
