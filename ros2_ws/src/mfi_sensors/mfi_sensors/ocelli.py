@@ -472,7 +472,7 @@ def _derive_constants(oc: Ocelli) -> Proposition1Constants:
 # Polishing of a grid extremum (_polish): each round evaluates a POLISH_POINTS^2 grid spanning
 # +-1 current step around the best point so far, then shrinks the step by POLISH_SHRINK; after
 # POLISH_ROUNDS the step is 4^-30 of the coarse grid's, far below what the spline resolves. It
-# replaces scipy's L-BFGS-B (the same extremes to 1e-9, tests/core/test_sensors_ocelli.py) so that
+# replaces scipy's L-BFGS-B (the same extremes to 1e-8, tests/core/test_sensors_spline.py) so that
 # the node's start imports no scipy.optimize (docs/performance.md).
 POLISH_POINTS = 9
 POLISH_SHRINK = 4.0
