@@ -149,10 +149,13 @@ def test_metadata_with_kept_segment_entries_equals_the_whole_document(tmp_path):
     store = bags.make_typestore()
     writer = bags.BagWriter(tmp_path / 'bag', 'mcap', split_period_ns=SPLIT_NS)
     writer.add_topic('/a', 'mfi_msgs/msg/OcelliReading')
+    writer.add_topic('/b', 'mfi_msgs/msg/OcelliReading')  # its own count in each entry
     assert yaml.safe_load(writer._metadata_text()) == writer._metadata()
     seen = 0
     for k in range(-1, 60):
         writer.write('/a', *ocelli_cdr(store, k))
+        if k % 3 == 0:
+            writer.write('/b', *ocelli_cdr(store, k))
         if len(writer.segments) != seen:
             seen = len(writer.segments)
             text = (tmp_path / 'bag' / 'metadata.yaml').read_text()
@@ -163,3 +166,5 @@ def test_metadata_with_kept_segment_entries_equals_the_whole_document(tmp_path):
     assert yaml.safe_load(text) == writer._metadata()
     assert [m.wingbeat_index for _, m in bags.read_messages(tmp_path / 'bag')['/a']] == list(
         range(-1, 60))
+    info = yaml.safe_load(text)['rosbag2_bagfile_information']
+    assert [t['message_count'] for t in info['topics_with_message_count']] == [61, 20]

@@ -294,6 +294,7 @@ class BagWriter:
         self.topics: dict[str, _Topic] = {}
         self.segments: list[_Segment] = []
         self._segment_yaml: list[tuple[str, str]] = []  # emitted list entries, per segment
+        self._topic_text: dict[str, str] = {}  # emitted topic entries (_topic_yaml)
         self._open: dict[int, _OpenSegment] = {}  # grid period -> open segment
         self._opened = 0  # segments opened so far (names the temporary folders)
         self._closed = False
@@ -449,12 +450,31 @@ class BagWriter:
             ))
         info['relative_file_paths'] = _PATHS_SLOT
         info['files'] = _FILES_SLOT
+        topic_list = list(self.topics.values())
+        if topic_list:  # each topic's entry emitted once, its count put in at every close
+            info['topics_with_message_count'] = _TOPICS_SLOT
         text = _yaml_text(doc)
         paths = ''.join(p for p, _ in self._segment_yaml)
         files = ''.join(f for _, f in self._segment_yaml)
-        return (text.replace(f'  relative_file_paths: {_PATHS_SLOT}\n',
+        text = (text.replace(f'  relative_file_paths: {_PATHS_SLOT}\n',
                              f'  relative_file_paths:\n{paths}')
                 .replace(f'  files: {_FILES_SLOT}\n', f'  files:\n{files}'))
+        if not topic_list:
+            return text
+        entries = ''.join(self._topic_yaml(t).replace(_COUNT_SLOT, str(int(t.count)))
+                          for t in topic_list)
+        return text.replace(f'  topics_with_message_count: {_TOPICS_SLOT}\n',
+                            f'  topics_with_message_count:\n{entries}')
+
+    def _topic_yaml(self, t: _Topic) -> str:
+        """A topic's emitted list entry (its QoS profiles and hash do not change), with the
+        message count as _COUNT_SLOT: the 16 topics' QoS made most of the YAML left per closed
+        segment (docs/performance.md)."""
+        text = self._topic_text.get(t.name)
+        if text is None:
+            text = self._topic_text[t.name] = _indent(_yaml_text(
+                [_topic_entry(t, self._type_hash, _COUNT_SLOT)]))
+        return text
 
     def _write_metadata(self) -> None:
         text = self._metadata_text()
@@ -477,19 +497,7 @@ def metadata_document(storage: str, topic_list: Sequence[_Topic], segs: Sequence
         'duration': {'nanoseconds': max(0, end - start)},
         'starting_time': {'nanoseconds_since_epoch': start},
         'message_count': count,
-        'topics_with_message_count': [
-            {
-                'topic_metadata': {
-                    'name': t.name,
-                    'type': t.msgtype,
-                    'serialization_format': 'cdr',
-                    'offered_qos_profiles': qos_dicts(t.qos),
-                    'type_description_hash': type_hash(t.msgtype),
-                },
-                'message_count': t.count,
-            }
-            for t in topic_list
-        ],
+        'topics_with_message_count': [_topic_entry(t, type_hash, t.count) for t in topic_list],
         'compression_format': '',
         'compression_mode': '',
         'files': [_file_entry(s) for s in segs] if lists else [],
@@ -497,6 +505,20 @@ def metadata_document(storage: str, topic_list: Sequence[_Topic], segs: Sequence
         'ros_distro': 'rosbags',
     }
     return {'rosbag2_bagfile_information': info}
+
+
+def _topic_entry(t: _Topic, type_hash: Any, count: Any) -> dict[str, Any]:
+    """One topics_with_message_count entry of the metadata."""
+    return {
+        'topic_metadata': {
+            'name': t.name,
+            'type': t.msgtype,
+            'serialization_format': 'cdr',
+            'offered_qos_profiles': qos_dicts(t.qos),
+            'type_description_hash': type_hash(t.msgtype),
+        },
+        'message_count': count,
+    }
 
 
 def write_metadata(path: Path, text: str) -> None:
@@ -511,6 +533,8 @@ def write_metadata(path: Path, text: str) -> None:
 
 #: Placeholders of the two growing lists in the emitted metadata (plain YAML scalars).
 _PATHS_SLOT, _FILES_SLOT = 'MFI_RELATIVE_FILE_PATHS', 'MFI_FILES'
+#: Placeholders of the topic list and of one topic's message count (plain YAML scalars).
+_TOPICS_SLOT, _COUNT_SLOT = 'MFI_TOPICS', 'MFI_MESSAGE_COUNT'
 
 
 def _yaml_text(data: Any) -> str:
