@@ -19,6 +19,8 @@ import sys
 import warnings
 from pathlib import Path
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
+
 try:
     from mfi_common import bag_repair, bags
 except ImportError:  # running from a source checkout without the built workspace

@@ -31,6 +31,8 @@ import argparse
 import contextlib
 import os
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
+
 from mfi_bringup.graph_speed import MEASURES, OPEN_LOOP, lifecycle, measure, paced_latency
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 

@@ -15,6 +15,8 @@ from __future__ import annotations
 import os
 import time
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
+
 # One core: the plant kernel is serial; keep BLAS from spawning threads.
 os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('NUMBA_NUM_THREADS', '1')

@@ -17,6 +17,7 @@ import argparse
 import sys
 import time
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
 import numpy as np
 
 from mfi_common.timing import wingbeat_period_s

@@ -14,6 +14,8 @@ continuity checks). Exit status 0; 1 if the graph failed; 2 on bad input.
 
 from __future__ import annotations
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
+
 from mfi_bringup.maneuver_flight import FlightError, demo
 from mfi_control.cli import OneLineParser, guarded, say
 

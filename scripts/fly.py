@@ -20,6 +20,8 @@ from __future__ import annotations
 import json
 import sys
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
+
 from mfi_bringup.maneuver_flight import FlightError, fly
 from mfi_control.cli import OneLineParser, guarded, say
 

@@ -17,6 +17,8 @@ import json
 import sys
 from pathlib import Path
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
+
 from mfi_bringup import launcher
 from mfi_bringup.position_flight import fly_batch_scenario, position_node
 from mfi_control.cli import OneLineParser, guarded, say

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
 import gymnasium as gym
 import numpy as np
 

@@ -26,6 +26,7 @@ from __future__ import annotations
 import shlex
 import sys
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
 import numpy as np
 
 from mfi_bringup.campaign_graph import CampaignError, campaign_graph

@@ -15,6 +15,8 @@ import sys
 import time
 from pathlib import Path
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
+
 from mfi_bringup.launcher import LaunchError, LaunchResult, apply_overrides, load_config, run
 
 #: Exit status of a refused configuration (as a command-line usage error).

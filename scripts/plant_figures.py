@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
 import matplotlib
 
 matplotlib.use('Agg')

@@ -23,6 +23,8 @@ import shlex
 import sys
 from pathlib import Path
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
+
 from mfi_control.cli import OneLineParser, guarded, say
 from mfi_control.fit_report import SHIPPED_MODEL
 from mfi_control.lqr import INTEGRAL_ON_Q_DIAG

@@ -17,6 +17,7 @@ import json
 import sys
 from pathlib import Path
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
 import numpy as np
 
 from mfi_control.cli import OneLineParser, guarded, say

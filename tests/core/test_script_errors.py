@@ -4,6 +4,7 @@ survives a closed pipe. Everything here fails before a graph would start (no ROS
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -127,3 +128,41 @@ def test_reduced_rate_bad_input_is_one_line_and_nothing_is_written(tmp_path):
     one_line_error(run('reduced_rate.py', path, '--json', out, cwd=tmp_path), 'n65.yaml',
                    'command_period_wingbeats', '1..64', '65')
     assert not out.exists()
+
+
+def _outside_env(**extra: str) -> dict[str, str]:
+    """A plain shell's environment: nothing scripts/env.sh sets (venv, workspace, MFI_ROOT)."""
+    keep = {k: os.environ[k] for k in ('HOME', 'LANG', 'TMPDIR') if k in os.environ}
+    return {'PATH': '/usr/local/bin:/usr/bin:/bin', **keep, **extra}
+
+
+def test_a_script_run_from_a_plain_shell_runs_inside_the_environment(tmp_path):
+    """Without `source scripts/env.sh` the script re-enters it (scripts/_stack_env.py): its own
+    one-line error, not an import traceback (the workspace is not on the plain path)."""
+    proc = subprocess.run([sys.executable, str(SCRIPTS / 'identify.py'), 'campaign', '--batch',
+                           '--experiments', '0'], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=300, env=_outside_env())
+    one_line_error(proc, 'n_experiments', '>= 1', '0')
+    assert not any(tmp_path.iterdir())
+
+
+def test_a_script_without_a_bootstrap_says_so_in_one_line(tmp_path):
+    proc = subprocess.run([sys.executable, str(SCRIPTS / 'fly.py'), 'x.yaml'], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300,
+                          env=_outside_env(MFI_VENV=str(tmp_path / 'no_venv')))
+    assert proc.returncode == 1
+    assert proc.stderr.strip() == 'scripts/env.sh: run scripts/bootstrap first'
+
+
+@pytest.mark.parametrize('script', sorted(p.name for p in SCRIPTS.glob('*.py')
+                                          if p.name != '_stack_env.py'))
+def test_every_script_enters_the_environment_before_its_first_non_stdlib_import(script):
+    import ast
+
+    tree = ast.parse((SCRIPTS / script).read_text())
+    names = [(a.name if isinstance(node, ast.Import) else node.module or '')
+             for node in tree.body if isinstance(node, ast.Import | ast.ImportFrom)
+             for a in (node.names if isinstance(node, ast.Import) else node.names[:1])]
+    outside = [n for n in names if n != '__future__'
+               and n.split('.')[0] not in sys.stdlib_module_names]
+    assert outside and outside[0] == '_stack_env', outside[:3]
