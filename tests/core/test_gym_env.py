@@ -10,6 +10,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from paper import PAPER_Q_DIAG as PAPER_Q
+from paper import PAPER_R_DIAG as PAPER_R
 
 import mfi_gym
 from mfi_common.rotation import matrix_from_euler
@@ -26,8 +28,6 @@ from mfi_sim.trim import hover_rate_offset
 pytestmark = pytest.mark.core
 
 #: The paper's weights (Sec. VII), written here independently of mfi_control.lqr.
-PAPER_Q = np.array([10.0, 20.0, 20.0, 1.0, 1.0, 1.0])
-PAPER_R = np.array([1.0, 2.0, 5.0])
 
 
 # The readings are unbounded (rates, intensities): the checker's note on infinite bounds.

@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from paper import SHIPPED_MODEL
 
 from mfi_common.rotation import wrap_angle
 from mfi_common.timing import wingbeat_period_s
@@ -34,7 +35,6 @@ pytestmark = pytest.mark.core
 
 T = wingbeat_period_s()
 ROOT = Path(__file__).resolve().parents[2]
-SHIPPED_MODEL = ROOT / 'ros2_ws' / 'src' / 'mfi_control' / 'config' / 'identified_model.yaml'
 #: Sensor noise seeds flown side by side (one insect each).
 SEEDS = (0, 1, 2, 3)
 #: The paper's band: a step has settled once within 5% of its size (metrics.step_metrics).

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from paper import SHIPPED_MODEL
 
 from mfi_control.closed_loop import fly_insects
 from mfi_control.errors import ControlConfigError, GainError
@@ -30,7 +31,6 @@ from mfi_control.robustness import (
 pytestmark = pytest.mark.core
 
 ROOT = Path(__file__).resolve().parents[2]
-SHIPPED_MODEL = ROOT / 'ros2_ws' / 'src' / 'mfi_control' / 'config' / 'identified_model.yaml'
 HOVER = ROOT / 'scenarios' / 'hover_noise.yaml'
 #: Every angle integrated (the documented setting integrates roll and pitch only).
 EVERY_ANGLE = (500.0, 1000.0, 1000.0)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from paper import SHIPPED_MODEL
 
 from mfi_control.errors import (
     InsufficientDataError,
@@ -143,7 +144,7 @@ def test_model_file_carries_the_translational_model_and_old_files_still_load(tmp
     np.testing.assert_array_equal(again.translational.coefficients,
                                   model.translational.coefficients)
     assert again.translational.trim_inputs == model.translational.trim_inputs
-    old = load_model(ROOT / 'ros2_ws/src/mfi_control/config/identified_model.yaml')
+    old = load_model(SHIPPED_MODEL)
     assert old.translational is None
     d = model.to_dict()
     d['translational']['coefficients'][2][1] = -0.1  # lift falling with frequency
@@ -199,7 +200,7 @@ def test_below_the_reference_flies_faster_and_saturates_in_range():
 
 
 def test_attitude_model_far_from_hover_is_refused():
-    model = load_model(ROOT / 'ros2_ws/src/mfi_control/config/identified_model.yaml')  # 150 Hz
+    model = load_model(SHIPPED_MODEL)  # 150 Hz
     att, _ = LqrController.from_model(model)
     with pytest.raises(ValueError, match=r'150\.00 Hz'):
         PositionController(load_model(HOVER_MODEL).translational, model, att)

@@ -9,6 +9,7 @@ import control
 import numpy as np
 import pytest
 import yaml
+from paper import PAPER_Q, PAPER_R, SHIPPED_MODEL
 
 from mfi_common.rotation import wrap_angle
 from mfi_control.closed_loop import fly_closed_loop
@@ -28,9 +29,6 @@ from mfi_control.robustness import Maneuver
 pytestmark = pytest.mark.core
 
 ROOT = Path(__file__).resolve().parents[2]
-SHIPPED_MODEL = ROOT / 'ros2_ws' / 'src' / 'mfi_control' / 'config' / 'identified_model.yaml'
-PAPER_Q = np.diag([10.0, 20.0, 20.0, 1.0, 1.0, 1.0])
-PAPER_R = np.diag([1.0, 2.0, 5.0])
 PERIODS = (1, 2, 4, 8)
 
 

@@ -20,6 +20,7 @@ import pytest
 import rclpy
 import yaml
 from node_harness import private_context, spin_until
+from paper import PAPER_Q, PAPER_R
 from rclpy.parameter import Parameter
 from ros_isolation import isolated_env, unique_domain_id
 
@@ -47,8 +48,6 @@ PERIOD_S = wingbeat_period_s()
 DOMAIN = unique_domain_id()
 os.environ['ROS_DOMAIN_ID'] = str(DOMAIN)
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-PAPER_Q = np.diag([10.0, 20.0, 20.0, 1.0, 1.0, 1.0])
-PAPER_R = np.diag([1.0, 2.0, 5.0])
 ROOT = Path(__file__).resolve().parents[2]
 #: Bound on a controller process that must stop at start [s] (it never spins).
 START_FAILURE_TIMEOUT_S = 120.0
