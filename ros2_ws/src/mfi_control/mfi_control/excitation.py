@@ -175,6 +175,7 @@ class RandomExcitation:
         self._amplitude = np.asarray(self.config.amplitude)
         self._offset = np.asarray(self.config.offset)
         self._last_block: tuple[int, np.ndarray] | None = None
+        self._square_signs: np.ndarray | None = None  # 'square': the experiment's, drawn once
 
     def _block(self, j: int) -> np.ndarray:
         """Block j's command; the last one is kept, as a block holds for hold_wingbeats and a
@@ -195,11 +196,12 @@ class RandomExcitation:
         elif dist == 'prbs':
             draw = np.where(rng.integers(0, 2, _N_INPUTS) == 1, 1.0, -1.0)
         else:  # 'square': the experiment's signs, the block's place in the wave, a jitter
-            once = np.random.default_rng([self.config.seed, self.stream])
-            signs = once.integers(0, 2, _N_INPUTS)
+            if self._square_signs is None:  # they depend on (seed, stream) only
+                once = np.random.default_rng([self.config.seed, self.stream])
+                self._square_signs = np.where(once.integers(0, 2, _N_INPUTS) == 1, 1.0, -1.0)
             q, quarter = j % SQUARE_PERIOD_BLOCKS, SQUARE_PERIOD_BLOCKS // 4
             wave = 1.0 if q < quarter or q >= 3 * quarter else -1.0
-            draw = np.where(signs == 1, 1.0, -1.0) * wave * rng.uniform(*SQUARE_JITTER, _N_INPUTS)
+            draw = self._square_signs * wave * rng.uniform(*SQUARE_JITTER, _N_INPUTS)
         d = self._amplitude * draw
         if self.config.basis == 'torque':
             d = np.array([d[0], d[1] + d[2], d[1] - d[2]])

@@ -677,6 +677,5 @@ class LqrController:
             'state_names': list(STATE_NAMES),
             'config': dict(self.config.__dict__),
             'K_i': self.K_i.tolist(),
-            'command_period_wingbeats': self.config.command_period_wingbeats,
             'setpoint': self._setpoint.tolist(),
         }

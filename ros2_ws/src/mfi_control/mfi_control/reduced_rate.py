@@ -165,6 +165,10 @@ class PeriodEstimator:
     def add(self, y: np.ndarray) -> None:
         """Take the next wingbeat's reading (6,) [rad, rad/s]."""
         y = y.copy()
+        if self.kind == 'last':  # the reading itself, as at N = 1 (the law wraps the error)
+            self.last = y
+            self.count += 1
+            return
         if self.count:  # yaw continuous across the period: the compass wraps at +-pi
             y[_YAW] = self.last[_YAW] + wrap_angle(y[_YAW] - self.last[_YAW])
         self.last = y
