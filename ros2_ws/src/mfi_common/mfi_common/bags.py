@@ -425,7 +425,8 @@ class BagWriter:
 
     def _metadata(self, lists: bool = True) -> dict[str, Any]:
         """The bag's metadata.yaml document (rosbag2 version 9) as it stands; without `lists`,
-        the two per-segment lists are left empty (for :meth:`_metadata_text`, which keeps them)."""
+        the two per-segment lists and the topic list are left empty (for :meth:`_metadata_text`,
+        which keeps their emitted entries)."""
         return metadata_document(
             self.storage, list(self.topics.values()), self.segments, self._type_hash,
             {'writer': 'mfi_common.bags.BagWriter', 'closed': 'true' if self._closed else 'false'},
@@ -486,7 +487,8 @@ def metadata_document(storage: str, topic_list: Sequence[_Topic], segs: Sequence
                       type_hash: Any, custom: dict[str, str],
                       lists: bool = True) -> dict[str, Any]:
     """A metadata.yaml document (rosbag2 version 9) of `topic_list` in segments `segs`;
-    `type_hash(msgtype)` gives each type's RIHS01 hash."""
+    `type_hash(msgtype)` gives each type's RIHS01 hash. Without `lists` the three lists that grow
+    or repeat (file paths, files, topics) are left empty (the writer emits their entries once)."""
     count = sum(s.count for s in segs)
     start = min((s.start_ns for s in segs), default=0)
     end = max((s.end_ns for s in segs), default=0)
@@ -497,7 +499,8 @@ def metadata_document(storage: str, topic_list: Sequence[_Topic], segs: Sequence
         'duration': {'nanoseconds': max(0, end - start)},
         'starting_time': {'nanoseconds_since_epoch': start},
         'message_count': count,
-        'topics_with_message_count': [_topic_entry(t, type_hash, t.count) for t in topic_list],
+        'topics_with_message_count': ([_topic_entry(t, type_hash, t.count) for t in topic_list]
+                                      if lists else []),
         'compression_format': '',
         'compression_mode': '',
         'files': [_file_entry(s) for s in segs] if lists else [],
