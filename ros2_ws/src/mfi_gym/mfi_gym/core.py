@@ -78,7 +78,9 @@ class _Start:
 
 
 def _start(config: PlantConfig, hover: bool) -> _Start:
-    if hover:  # the free-flight hover trim and its orbit (as plant_node starts a 6-DOF run)
+    # The orbit's start offsets as plant_node finds them (mfi_sim.trim), but for the command the
+    # env's first wingbeat flies: the hover trim in 6 DOF (plant_node: 150 Hz, zero command).
+    if hover:
         trim = load_hover_trim()
         f = trim.frequency_hz
         w_off, v_off = hover_orbit(config, trim)

@@ -44,7 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 from .compass import Compass, CompassConfig
 from .errors import SensorConfigError, SensorInputError, check_rates, check_rotations
 from .halteres import Halteres, HalteresConfig
-from .noise import _SENSOR_ORDER, NoiseModel, sensor_generator
+from .noise import NoiseModel, sensor_generator, sensor_generators  # noqa: F401 (re-export)
 from .ocelli import Ocelli, OcelliConfig
 
 # Order of the measurement vector (same as the state x of Eq. 12).
@@ -132,7 +132,7 @@ class SensorSuite:
         s = self.config.seed if seed is None else seed
         if s is None:  # one fresh entropy draw shared by the three spawned streams
             s = int(np.random.SeedSequence().entropy)
-        self._rng = {name: sensor_generator(s, name) for name in _SENSOR_ORDER}
+        self._rng = sensor_generators(s)  # one spawn, the streams of sensor_generator
 
     def measure_batch(self, R: ArrayLike, omega_rad_s: ArrayLike,
                       rngs: Mapping[str, object] | None = None) -> SensorReading:
