@@ -18,7 +18,10 @@ Measures, in one run of this script (mfi_bringup.graph_speed, mfi_bringup.bare_c
     wingbeat 0, and the stop (the last wingbeat to every process gone and the bag closed; the bag
     read back), medians of --lifecycle runs per --spawn mode (run.spawn), each process's phases;
 (f) paced (item 5): the full graph paced at real time for --paced wingbeats: the latency from a
-    wingbeat's publish to its command's arrival at the plant (p50, p99, max) and the late count.
+    wingbeat's publish to its command's arrival at the plant (p50, p99, max) and the late count;
+(g) the same for the loop hardware has (README, "Swap in hardware"): a driver sending /clock and
+    the three readings per wingbeat (bag_replay_node, paced, replaying a lockstep hover flight of
+    --paced wingbeats recorded first) and the LQR controller.
 
 Speed is steady state: every plant (real or bare) logs its wingbeats per wall second over the
 second half of the flight. Real time is the 150 Hz wingbeat. Targets (2-core machine): (a) >= 750
@@ -33,7 +36,14 @@ import os
 
 import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
 
-from mfi_bringup.graph_speed import MEASURES, OPEN_LOOP, lifecycle, measure, paced_latency
+from mfi_bringup.graph_speed import (
+    MEASURES,
+    OPEN_LOOP,
+    driver_latency,
+    lifecycle,
+    measure,
+    paced_latency,
+)
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 
 #: Targets of issue 5, item 11 [wingbeats/s] and the allowed ratio of (b) to (a).
@@ -111,14 +121,18 @@ def main(argv: list[str] | None = None) -> int:
         import tempfile
         from pathlib import Path
 
-        where = Path(a.out or tempfile.mkdtemp(prefix='bench_paced_')) / 'paced'
-        r = paced_latency(a.paced, where)
-        ok = r['p99_ms'] < TARGET_P99_MS and r['late'] == 0
-        print(f'paced at real time, {a.paced} wingbeats (load average {os.getloadavg()[0]:.2f}): '
-              f'latency p50 {r["p50_ms"]:.3f} ms, p99 {r["p99_ms"]:.3f} ms, max '
-              f'{r["max_ms"]:.3f} ms over {r["count"]} commands, {r["late"]} late (target p99 < '
-              f'{TARGET_P99_MS:g} ms and none late: {"met" if ok else "NOT met"}); logs in '
-              f'{where}')
+        base = Path(a.out or tempfile.mkdtemp(prefix='bench_paced_'))
+        print(f'paced at real time, {a.paced} wingbeats: latency from a wingbeat out to its '
+              'command in')
+        for label, fn, where in (
+                ('(f) full simulated graph', paced_latency, base / 'paced'),
+                ('(g) hardware loop: driver + LQR', driver_latency, base / 'driver')):
+            r = fn(a.paced, where)
+            ok = r['p99_ms'] < TARGET_P99_MS and r['late'] == 0
+            print(f'{label:38s} p50 {r["p50_ms"]:.3f} ms, p99 {r["p99_ms"]:.3f} ms, max '
+                  f'{r["max_ms"]:.3f} ms over {r["count"]} commands, {r["late"]} late (target '
+                  f'p99 < {TARGET_P99_MS:g} ms and none late: {"met" if ok else "NOT met"}; '
+                  f'load average {os.getloadavg()[0]:.2f}); logs in {where}')
     if not only:
         return 0
     r = measure(a.wingbeats, a.repeats, a.out, a.scenario, only)

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from mfi_bringup.launcher import LaunchError, apply_overrides, load_config, node_parameters
+from mfi_bringup.node_params import PACED_RECORDER_NICE
 
 pytestmark = pytest.mark.core
 
@@ -50,6 +51,25 @@ def test_run_settings_reach_the_nodes() -> None:
     assert sorted(plant['wait_for']) == sorted(n for n in params if n != 'plant')
     assert params['controller']['use_sim_time'] is True
     assert params['controller']['setpoint.yaw'] == config['setpoint']['yaw']
+
+
+@pytest.mark.parametrize(('sets', 'nice'), [
+    ([], None),  # lockstep: the recorder keeps its weight
+    (['run.mode=paced'], PACED_RECORDER_NICE),  # paced: the round trip goes first
+    (['run.mode=paced', 'record.cpu_nice=3'], 3),  # the scenario's own choice wins
+    (['run.mode=paced', 'run.composition=composed'], None),  # one process for all: untouched
+])
+def test_the_recorder_yields_the_cpu_in_paced_mode(sets, nice) -> None:
+    config = apply_overrides(load_config(ROOT / 'scenarios' / 'yaw_90.yaml'), sets)
+    params = node_parameters(config, bag=Path('/nonexistent/bag'))
+    assert params['recorder'].get('cpu_nice') == nice
+
+
+def test_a_lowered_recorder_in_the_composed_process_is_refused() -> None:
+    with pytest.raises(LaunchError, match=r'record.cpu_nice = 5: with run.composition: composed'):
+        node_parameters(apply_overrides(load_config(ROOT / 'scenarios' / 'yaw_90.yaml'),
+                                        ['run.composition=composed', 'record.cpu_nice=5']),
+                        bag=Path('/nonexistent/bag'))
 
 
 def test_the_liveness_watch_listens_to_what_the_graph_answers() -> None:

@@ -137,6 +137,7 @@ def test_unknown_keys_are_refused_with_the_nearest(capsys, tmp_path, change, wor
     (lambda c: c.update(record={'size_budget_bytes': 'lots'}),
      ['record.size_budget_bytes', "'lots'", 'an integer']),
     (lambda c: c.update(record={'storage': 'zip'}), ['record.storage', "one of ['mcap'"]),
+    (lambda c: c.update(record={'cpu_nice': 25}), ['record.cpu_nice', '25', '[0, 19]']),
 ])
 def test_wrong_values_name_key_value_and_allowed(capsys, tmp_path, change, words) -> None:
     _refused(capsys, tmp_path, _scenario(tmp_path, change), *words)

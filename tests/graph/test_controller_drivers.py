@@ -11,7 +11,7 @@ import pytest
 from graph_runs import ROOT, fly
 
 from mfi_bringup.launcher import load_config
-from mfi_common import bags
+from mfi_common import bags, latency
 from mfi_control.maneuver_report import report_run
 
 pytestmark = pytest.mark.graph
@@ -51,6 +51,32 @@ def test_bag_replay_driver_gets_the_same_commands(lockstep_run, tmp_path) -> Non
     assert m, log[-2000:]
     assert int(m.group(1)) >= WINGBEATS
     assert float(m.group(2)) == 0.0  # the same readings give the same commands, bit for bit
+
+
+def test_bag_replay_driver_paced_reports_the_round_trip(lockstep_run, tmp_path) -> None:
+    """Paced, the driver (the hardware loop's stand-in) keeps each wingbeat's round trip, from
+    its readings out to the command they asked for, and logs it as the plant does."""
+    config = {
+        'run': {'name': 'replay_paced', 'wall_timeout_s': 240.0},
+        'record': False,
+        'nodes': {
+            'replay': {'package': 'mfi_bringup', 'executable': 'bag_replay_node',
+                       'parameters': {'bag': str(lockstep_run.bag), 'mode': 'paced'}},
+            'controller': copy.deepcopy(_yaw_graph()['nodes']['controller']),
+        },
+        'setpoint': _yaw_graph()['setpoint'],
+    }
+    result = fly(config, tmp_path / 'run')
+    assert result.ok, result.reason
+    log = (tmp_path / 'run' / 'logs' / 'replay.log').read_text()
+    m = re.search(r'end of bag: (\d+) wingbeats published, (\d+) commands received', log)
+    lat = latency.parse(log)
+    assert m and lat, log[-2000:]
+    published, received = int(m.group(1)), int(m.group(2))
+    assert published == WINGBEATS + 1  # the hold and every flown wingbeat of the bag
+    # One latency per wingbeat whose command came: never more than were published or received.
+    assert 1 <= lat['count'] <= min(published, received)
+    assert 0 < lat['p50_ms'] <= lat['p99_ms'] <= lat['max_ms']
 
 
 def test_controller_reads_no_truth(lockstep_run) -> None:

@@ -15,7 +15,7 @@ import pytest
 from graph_runs import ROOT, TEST_WINGBEATS, fly, recorded, small_graph
 from ros_isolation import isolated_env
 
-from mfi_common import bags
+from mfi_common import bags, latency
 
 pytestmark = pytest.mark.graph
 
@@ -188,6 +188,18 @@ def test_paced_mode_holds_the_latest_command(tmp_path) -> None:
     result = fly(small_graph(mode='paced', real_time_factor=2.0), tmp_path / 'run')
     assert result.ok, result.reason
     data = recorded(result.bag)
-    assert len(data['/mfi/truth/state']) == TEST_WINGBEATS
-    stamps = [t for t, _ in data['/mfi/truth/state']]
-    assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps)
+    # The plant holds back all but the sensors' input until the command is in (the round trip
+    # first): every wingbeat's outputs still go out once each, in order, the hold's /clock too.
+    flown = ('/mfi/truth/state', '/mfi/truth/pose', '/mfi/truth/twist', '/mfi/plant/thorax')
+    for topic, count in ([(t, TEST_WINGBEATS) for t in flown]
+                         + [(t, TEST_WINGBEATS + 1) for t in ('/clock', '/mfi/plant/wingbeat')]):
+        stamps = [t for t, _ in data[topic]]
+        assert len(stamps) == count, topic
+        assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps), topic
+    logs = tmp_path / 'run' / 'logs'
+    # The recorder yields the CPU (mfi_common.cpu_weight), and the plant reports the round trip
+    # of every command that answered a flown wingbeat.
+    assert 'threads at nice 19' in (logs / 'recorder.log').read_text()
+    lat = latency.parse((logs / 'plant.log').read_text())
+    assert lat is not None and 0 < lat['p50_ms'] <= lat['p99_ms'] <= lat['max_ms']
+    assert TEST_WINGBEATS - 1 - lat['late'] <= lat['count'] <= TEST_WINGBEATS

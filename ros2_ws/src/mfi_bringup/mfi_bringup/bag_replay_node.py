@@ -25,7 +25,10 @@ Parameters (read-only):
   compare_commands     compare received commands with the bag's (default true)
 
 Results (attributes, also logged at the end): commands (received KinematicCommand messages),
-wingbeats_published, late_commands (paced), max_command_difference (None without bag commands).
+wingbeats_published, late_commands (paced), max_command_difference (None without bag commands),
+latencies_s (paced: per answered wingbeat k, from its readings' publish to the arrival of
+command k + 1 [s, steady clock], the hardware loop's round trip; summarised in the log as the
+plant does, mfi_common.latency).
 """
 
 from __future__ import annotations
@@ -40,7 +43,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from mfi_bringup.node_params import BAG_REPLAY_PARAMS
-from mfi_common import bags, topics
+from mfi_common import bags, latency, topics
 from mfi_common.ros import qos
 from mfi_common.ros.params import ParameterError, declare_all
 from mfi_common.ros.runner import main_for
@@ -164,6 +167,8 @@ class BagReplayNode(Node):
         self.commands: list[Any] = []
         self.wingbeats_published = 0
         self.late_commands = 0
+        self.latencies_s: list[float] = []
+        self._sent_s: dict[int, float] = {}  # paced: wingbeat k -> its publish [s, monotonic]
         self.max_command_difference: float | None = None
         self._next = 0  # index into self.wingbeats of the next wingbeat to publish
         self._awaiting: int | None = None  # command index awaited (lockstep)
@@ -267,6 +272,9 @@ class BagReplayNode(Node):
         self._next += 1
         sec, nanosec = divmod(stamp, NS_PER_S)
         self.clock_pub.publish(Clock(clock=Time(sec=sec, nanosec=nanosec)))
+        if self.mode == 'paced':  # the round trip starts with the first reading out
+            self._sent_s[k] = time.monotonic()
+            self._sent_s.pop(k - latency.WINDOW, None)  # never answered: bounded
         for pub, data in zip(self.sensor_pubs, payloads, strict=True):
             pub.publish(data)
         self.wingbeats_published += 1
@@ -274,6 +282,8 @@ class BagReplayNode(Node):
         self._deadline = time.monotonic() + self.liveness_s
 
     def _on_command(self, msg: KinematicCommand) -> None:
+        if (sent := self._sent_s.pop(int(msg.wingbeat_index) - 1, None)) is not None:
+            self.latencies_s.append(time.monotonic() - sent)
         self.commands.append(msg)
         recorded = self.bag_commands.get(int(msg.wingbeat_index))
         if self.compare and recorded is not None:
@@ -296,6 +306,8 @@ class BagReplayNode(Node):
         self.get_logger().info(
             f'end of bag: {self.wingbeats_published} wingbeats published, '
             f'{len(self.commands)} commands received, {self.late_commands} late; {diff}')
+        if (lat := latency.summary(self.latencies_s)) is not None:  # paced; bench_graph reads it
+            self.get_logger().info(latency.line(lat, self.late_commands))
         self.done_code = 0
 
     def _fail(self, code: int, reason: str) -> None:

@@ -24,15 +24,20 @@ import tempfile
 import time
 from pathlib import Path
 
+from mfi_common import latency
+
 from .bare_chain import run_bare, steady_speed
 from .launcher import load_config
 from .launcher import run as launch
 
-__all__ = ['MEASURES', 'OPEN_LOOP', 'campaign_speed', 'identify_graph_speed', 'lifecycle',
-           'lifecycle_run', 'measure', 'paced_latency', 'run_graph']
+__all__ = ['HOVER', 'MEASURES', 'OPEN_LOOP', 'campaign_speed', 'driver_latency',
+           'identify_graph_speed', 'lifecycle', 'lifecycle_run', 'measure', 'paced_latency',
+           'run_graph']
 
 MEASURES = ('graph', 'bare', 'composed', 'bare_composed')
 OPEN_LOOP = Path(__file__).resolve().parents[1] / 'scenarios' / 'open_loop.yaml'
+#: The closed-loop hover under sensor noise: the driver latency's recorded readings.
+HOVER = OPEN_LOOP.with_name('hover_noise.yaml')
 
 
 def run_graph(scenario: Path, num_wingbeats: int, run_dir: Path, composed: bool = False) -> float:
@@ -208,10 +213,6 @@ def lifecycle(repeats: int = 5, out: str | Path | None = None, scenario: Path = 
 
 
 # ----------------------------------------------------------------------- paced latency (item 5)
-_LATENCY = re.compile(r'latency: p50 ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms over (\d+) '
-                      r'commands; late (\d+)')
-
-
 def paced_latency(num_wingbeats: int, run_dir: Path, scenario: Path = OPEN_LOOP) -> dict:
     """The full graph in paced mode at real time: the plant's command latency figures [ms] (from
     a wingbeat's publish to its command's arrival) and the late count."""
@@ -221,9 +222,41 @@ def paced_latency(num_wingbeats: int, run_dir: Path, scenario: Path = OPEN_LOOP)
     result = launch(config, run_dir, log=lambda *a: None)
     if not result.ok:
         raise RuntimeError(f'graph run failed: {result.reason}; see {run_dir}')
-    m = _LATENCY.search((Path(run_dir) / 'logs' / 'plant.log').read_text())
-    if not m:
-        raise RuntimeError(f'no latency line from the plant; see {run_dir}')
-    p50, p99, mx, n, late = m.groups()
-    return {'p50_ms': float(p50), 'p99_ms': float(p99), 'max_ms': float(mx), 'count': int(n),
-            'late': int(late)}
+    return _latency(Path(run_dir) / 'logs' / 'plant.log', run_dir)
+
+
+def _latency(log: Path, run_dir: Path) -> dict:
+    found = latency.parse(log.read_text())
+    if found is None:
+        raise RuntimeError(f'no latency line in {log.name}; see {run_dir}')
+    return found
+
+
+def driver_latency(num_wingbeats: int, run_dir: Path, scenario: Path = HOVER) -> dict:
+    """The hardware-shaped loop in paced mode at real time: a driver standing in for the insect
+    (mfi_bringup.bag_replay_node: /clock and the three readings per wingbeat, as hardware would
+    send them) and the LQR controller, nothing else. The readings are those of a lockstep flight
+    of `scenario` (plant, sensors, controller) recorded first. Returns the driver's latency
+    figures [ms] (from a wingbeat's readings out to its command in) and the late count."""
+    run_dir = Path(run_dir)
+    config = load_config(scenario)
+    config.setdefault('run', {}).update(num_wingbeats=num_wingbeats, mode='lockstep',
+                                        domain_id='auto')
+    recorded = launch(config, run_dir / 'recorded', log=lambda *a: None)
+    if not recorded.ok:
+        raise RuntimeError(f'graph run failed: {recorded.reason}; see {run_dir / "recorded"}')
+    replay = {
+        'run': {'name': 'driver_paced', 'domain_id': 'auto'},
+        'record': False,
+        'setpoint': config.get('setpoint') or {},
+        'nodes': {
+            'driver': {'package': 'mfi_bringup', 'executable': 'bag_replay_node',
+                       'parameters': {'bag': str(recorded.bag), 'mode': 'paced',
+                                      'real_time_factor': 1.0, 'compare_commands': False}},
+            'controller': config['nodes']['controller'],
+        },
+    }
+    result = launch(replay, run_dir / 'replay', log=lambda *a: None)
+    if not result.ok:
+        raise RuntimeError(f'driver run failed: {result.reason}; see {run_dir / "replay"}')
+    return _latency(run_dir / 'replay' / 'logs' / 'driver.log', run_dir / 'replay')

@@ -49,6 +49,7 @@ from mfi_common.node_spec import NodeSpec
 
 from . import fastdds_shm
 from .errors import LaunchError, MfiBringupError
+from .node_params import PACED_RECORDER_NICE
 from .scenario import (
     DEFAULT_SPAWN,
     DEFAULT_WINGBEATS,
@@ -139,8 +140,11 @@ def node_parameters(config: dict[str, Any], bag: Path | None) -> dict[str, dict[
         specs[RECORDER] = node_spec(*RECORDER_NODE)
         params[RECORDER] = {'use_sim_time': True, 'output': str(bag),
                             'storage': record.get('storage', 'mcap')}
-        if 'size_budget_bytes' in record:
-            params[RECORDER]['size_budget_bytes'] = record['size_budget_bytes']
+        for key in ('size_budget_bytes', 'cpu_nice'):
+            if key in record:
+                params[RECORDER][key] = record[key]
+        if run.get('mode') == 'paced' and run.get('composition', 'separate') == 'separate':
+            params[RECORDER].setdefault('cpu_nice', PACED_RECORDER_NICE)
     others = [n for n in params if n != owner]
     p = params[owner]
     p.setdefault('wait_for', others if others else [''])

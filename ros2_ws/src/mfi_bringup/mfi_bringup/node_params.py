@@ -3,7 +3,7 @@ and the launcher checks a scenario against (mfi_common.param_spec)."""
 
 from __future__ import annotations
 
-from mfi_common import bags, topics
+from mfi_common import bags, cpu_weight, topics
 from mfi_common.param_spec import ParamSpec
 
 # ----------------------------------------------------------------------------------- recorder
@@ -48,7 +48,15 @@ RECORDER_PARAMS = (
               'Largest bag [bytes]: beyond it (or when the disk keeps less than '
               f'{FREE_SPACE_MARGIN_BYTES // 2**20} MiB free) the bag is closed and the recorder '
               'stops with an error.', low=1, high=MAX_SIZE_BUDGET_BYTES),
+    ParamSpec('cpu_nice', cpu_weight.MIN_NICE,
+              'Lower the CPU weight of this process to this nice value (0: unchanged; '
+              'mfi_common.cpu_weight). The launcher sets it in paced mode.',
+              low=cpu_weight.MIN_NICE, high=cpu_weight.MAX_NICE),
 )
+#: The recorder's nice value in paced mode (mfi_common.cpu_weight): the lowest weight. The round
+#: trip must come back inside a wingbeat; the recorder has the rest of the wingbeat to write
+#: (a paced graph at real time needs about half of a 2-core machine: docs/performance.md).
+PACED_RECORDER_NICE = cpu_weight.MAX_NICE
 
 # -------------------------------------------------------------------------------- bag replay
 #: Default liveness bound [s, wall]: far above a controller's per-wingbeat work (~ms), short

@@ -56,7 +56,7 @@ from mfi_bringup.node_params import (
     FREE_SPACE_MARGIN_BYTES,
     RECORDER_PARAMS,
 )
-from mfi_common import bags, topics
+from mfi_common import bags, cpu_weight, topics
 from mfi_common.ros import qos
 from mfi_common.ros.params import ParameterError, declare_all
 from mfi_common.ros.runner import main_for
@@ -213,10 +213,11 @@ class RecorderNode(Node):
         self._disk_timer = self.create_timer(FREE_SPACE_CHECK_PERIOD_S, self._check_free_space,
                                              clock=steady)
         self._check_ready()
+        weight = cpu_weight.lower_cpu_weight(p['cpu_nice'])  # its threads exist by now
         self.get_logger().info(
             f'recording {len(names)} topics to {self.output} ({self.storage}, segments of '
             f'{flush_period_s:g} s sim time, wall bound {wall_period_s:g} s, size budget '
-            f'{self.budget_text})'
+            f'{self.budget_text}{"; " + ", ".join(weight) if weight else ""})'
         )
 
     # -- size budget

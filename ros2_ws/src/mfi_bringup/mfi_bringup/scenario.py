@@ -18,7 +18,7 @@ Schema (scenarios/*.yaml):
     plant: {dof: attitude|6dof, wind: [vx, vy, vz], wind_step: [..], wind_step_time_s,
             gust: [..], gust_start_s, gust_duration_s}            # m/s, s (docs/plant.md)
     setpoint: {roll, pitch, yaw}                                     # rad (controller)
-    record: {storage: mcap|sqlite3, host, size_budget_bytes} | false
+    record: {storage: mcap|sqlite3, host, size_budget_bytes, cpu_nice} | false
     maneuver: {axis: roll|pitch|yaw|null}                            # read by scripts/fly.py
     nodes: {<name>: {package, executable, parameters: {...}, host: <host name, optional>}}
     hosts: {<host name>: {address: <IPv4>, netns: <network namespace, optional>}}  # optional
@@ -49,7 +49,7 @@ SECTIONS: Mapping[str, tuple[str, ...]] = {
     'plant': ('dof', 'wind', 'wind_step', 'wind_step_time_s', 'gust', 'gust_start_s',
               'gust_duration_s'),
     'setpoint': ('roll', 'pitch', 'yaw'),
-    'record': ('storage', 'host', 'size_budget_bytes'),
+    'record': ('storage', 'host', 'size_budget_bytes', 'cpu_nice'),
     'maneuver': ('axis',),
     'nodes': (),  # node names are the user's
     'hosts': (),  # host names too
@@ -333,7 +333,8 @@ def _check_record(config: dict[str, Any]) -> None:
     record = config.get('record', {})
     if record in (False, None):
         return
-    record = _mapping(record, 'record', 'false or a mapping {storage, host, size_budget_bytes}')
+    record = _mapping(record, 'record',
+                      'false or a mapping {storage, host, size_budget_bytes, cpu_nice}')
     recorder = node_spec(*RECORDER_NODE).parameters()
     for key in record:
         if key not in SECTIONS['record']:
@@ -343,6 +344,9 @@ def _check_record(config: dict[str, Any]) -> None:
                 raise LaunchError(f'record.host = {record[key]!r} is not a host name')
             continue
         record[key] = _check(recorder[key], record[key], f'record.{key}')
+    if record.get('cpu_nice') and (config.get('run') or {}).get('composition') == 'composed':
+        raise LaunchError(f"record.cpu_nice = {record['cpu_nice']}: with run.composition: "
+                          'composed the recorder shares its process with every node; 0 there')
 
 
 def _check_hosts(config: dict[str, Any]) -> None:

@@ -18,7 +18,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from mfi_common import command, topics
+from mfi_common import command, latency, topics
 from mfi_common.ros import conversions as conv
 from mfi_common.ros import qos
 from mfi_common.ros.barrier import ReadyBarrier, steady_clock
@@ -108,6 +108,9 @@ class PlantNode(Node):
             KinematicCommand, topics.COMMAND, self._on_command, qos.WINGBEAT_QOS)
         self.watch = SensorWatch(self, self.stepper.reading, self.watch_topics)
         self._last_wingbeat_msg: PlantWingbeat | None = None  # what a repeat publishes
+        # Paced: the outputs of the last wingbeat other than the sensors' input, held back until
+        # its command is in (docs/interfaces.md, timing contract 7); lockstep: published at once.
+        self._rest: functools.partial | None = None
         # One message per stream, filled in place every wingbeat (publish serializes at once):
         # building them was a sixth of the plant's Python time (docs/performance.md).
         self._wingbeat_out, self._thorax_out = PlantWingbeat(), ThoraxWingbeat()
@@ -175,6 +178,7 @@ class PlantNode(Node):
             self.get_logger().warn(f'rejected command ({self.stats["rejected"]} so far): {err}')
             return
         self._do(self.stepper.command(cmd.index, cmd, self._now()))
+        self._flush_rest()  # paced: the round trip is done, the rest of the wingbeat goes out
 
     def _do(self, decisions: list) -> None:
         for d in decisions:
@@ -207,6 +211,7 @@ class PlantNode(Node):
 
     def _fly(self, k: int, cmd: command.KinematicCommand) -> None:
         """Wingbeat k with cmd's parameters (in paced mode it may be meant for an earlier one)."""
+        self._flush_rest()  # a late command: before the core moves on
         wb = self.plant.step_wingbeat(cmd)  # the core flies what it is given; k is the index
         # The loop moved now, before publishing: a publish that blocks (a stopped subscriber's
         # shared-memory port) must count as silence, not shorten the liveness window.
@@ -219,18 +224,37 @@ class PlantNode(Node):
         self.stepper.published(k, flown_s)
         if k == 0:
             self.get_logger().info('flying: command 0 answered the hold (the loop is closed)')
+        self._rest = functools.partial(self._publish_rest, k, self.end_ns, t_s, wb, cmd)
+        if self.mode != 'paced':
+            self._flush_rest()
+
+    def _publish_rest(self, k: int, end_ns: int, t_s: np.ndarray, wb, cmd) -> None:
+        """Wingbeat k's outputs after the sensors' input: /clock, thorax, truth."""
+        conv.set_time(self._clock_out.clock, end_ns)
+        self.clock_pub.publish(self._clock_out)
         if self.publish_thorax:
             self.thorax_pub.publish(conv.thorax_msg(
-                k, self.end_ns, t_s, wb.thorax_input_uNm, wb.wing_angle_rad, self._desired(cmd),
+                k, end_ns, t_s, wb.thorax_input_uNm, wb.wing_angle_rad, self._desired(cmd),
                 out=self._thorax_out))
         if self.publish_truth:
             msgs = conv.truth_msgs(
-                k, self.end_ns, np.concatenate([wb.mean_euler_rad, wb.mean_omega_rad_s]), wb.R[-1],
+                k, end_ns, np.concatenate([wb.mean_euler_rad, wb.mean_omega_rad_s]), wb.R[-1],
                 euler_from_matrix(wb.R[-1]), wb.omega_rad_s[-1], wb.mean_torque_body_Nm,
                 wb.mean_force_body_N, wb.position_m[-1], wb.velocity_m_s[-1],
                 wb.mean_position_m, wb.mean_velocity_m_s, out=self._truth_out)
             for pub, msg in zip(self._truth_pubs, msgs, strict=True):
                 pub.publish(msg)
+
+    def _flush_rest(self) -> None:
+        """Publish the last wingbeat's held-back outputs, if any (once)."""
+        rest, self._rest = self._rest, None
+        if rest is not None:
+            rest()
+
+    def close(self) -> None:
+        """At the teardown (mfi_common.ros.runner): a paced run stopped before the last command
+        came still publishes that wingbeat's held-back outputs."""
+        self._flush_rest()
 
     def _desired(self, cmd: command.KinematicCommand) -> np.ndarray:
         """Eq. 11 target angles at the samples (n, wing, (phi, varphi)) [rad]."""
@@ -240,17 +264,22 @@ class PlantNode(Node):
 
     def _samples(self, k: int, f: float, start_s: float, R, omega, mean_euler, mean_omega,
                  position, velocity):
-        """Publish PlantWingbeat k (the sensors' input: first) and /clock; the sample times [s]."""
+        """Publish PlantWingbeat k (the sensors' input), after what is still held back of the
+        wingbeat before (every topic in order), and for the hold (k = -1) /clock; the sample
+        times [s]."""
+        self._flush_rest()
         t_s = start_s + self._sample_phase / f
         self._last_wingbeat_msg = conv.plant_wingbeat_msg(
             k, self.end_ns, f, start_s, t_s, R, omega, mean_euler, mean_omega, position,
             velocity, out=self._wingbeat_out)
         self.wingbeat_pub.publish(self._last_wingbeat_msg)
-        conv.set_time(self._clock_out.clock, self.end_ns)
-        self.clock_pub.publish(self._clock_out)
+        if k < 0:  # a flown wingbeat's /clock goes with the rest of its outputs (_publish_rest)
+            conv.set_time(self._clock_out.clock, self.end_ns)
+            self.clock_pub.publish(self._clock_out)
         return t_s
 
     def _finish(self, wingbeats: int) -> None:
+        self._flush_rest()
         for pub in (self.wingbeat_pub, self.thorax_pub, self.truth_pub):
             pub.wait_for_all_acked(rclpy.duration.Duration(seconds=FINAL_ACK_TIMEOUT_S))
         self.get_logger().info(f'flew {wingbeats} wingbeats; {self.stats}')
@@ -258,10 +287,7 @@ class PlantNode(Node):
             self.get_logger().info(f'speed: {speed[0]:.1f} wingbeats/s from wingbeat 0, '
                                    f'{speed[1]:.1f} wingbeats/s steady (second half)')
         if (lat := self.stepper.latency()) is not None:  # paced; bench_graph reads this too
-            self.get_logger().info(
-                f"latency: p50 {lat['p50_s'] * 1e3:.3f} ms, p99 {lat['p99_s'] * 1e3:.3f} ms, "
-                f"max {lat['max_s'] * 1e3:.3f} ms over {lat['count']:.0f} commands; late "
-                f"{self.stats['late']}")
+            self.get_logger().info(latency.line(lat, self.stats['late']))
         self.done_code = 0
 
 

@@ -42,6 +42,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Generic, TypeVar
 
+from mfi_common import latency
+
 from .errors import PlantConfigError
 
 MODES = ('lockstep', 'paced')
@@ -52,9 +54,6 @@ WATCH_START_FRACTION = 0.25
 #: Share of the liveness timeout between two repeats of the last wingbeat: a stalled node that
 #: resumes before the timeout gets a fresh repeat within this share of it.
 REASK_FRACTION = 0.05
-
-#: Paced: wingbeats whose publish time is kept for a command still to come.
-LATENCY_WINDOW = 64
 
 C = TypeVar('C')  # a command, opaque here
 
@@ -348,7 +347,7 @@ class Stepper(Generic[C]):
         self.run.progress_s = now_s
         if self.config.mode == 'paced':
             self.run.published_s[index] = now_s
-            self.run.published_s.pop(index - LATENCY_WINDOW, None)  # never answered: bounded
+            self.run.published_s.pop(index - latency.WINDOW, None)  # never answered: bounded
         if index in self.run.marks:
             self.run.marks[index] = now_s
 
@@ -377,12 +376,7 @@ class Stepper(Generic[C]):
     def latency(self) -> dict[str, float] | None:
         """Paced: the commands' latency from their wingbeat's publish [s]: p50, p99, max, count;
         None before any."""
-        if not self.latencies_s:
-            return None
-        v = sorted(self.latencies_s)
-        def q(f: float) -> float:
-            return v[min(len(v) - 1, int(f * len(v)))]
-        return {'p50_s': q(0.5), 'p99_s': q(0.99), 'max_s': v[-1], 'count': float(len(v))}
+        return latency.summary(self.latencies_s)
 
     def speed(self) -> tuple[float, float] | None:
         """Wingbeats per second from wingbeat 0 to the last one flown, and over the second half
