@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import array
 import math
+import struct
 from dataclasses import dataclass
 
 import numpy as np
@@ -141,39 +142,143 @@ def plant_wingbeat_msg(index: int, end_ns: int, frequency_hz: float, start_s: fl
     return msg
 
 
-def samples_from_msg(msg: PlantWingbeat) -> WingbeatSamples:
-    """Validate and unpack a PlantWingbeat (sizes consistent, all finite). Position and
-    velocity are optional (empty: None; a source without translation); if sent, 3 n each."""
-    n = int(msg.num_samples)
-    t = np.frombuffer(msg.sample_time_s, dtype=np.float64) if n else np.empty(0)
-    R = np.frombuffer(msg.rotation, dtype=np.float64)
-    om = np.frombuffer(msg.angular_velocity, dtype=np.float64)
+def _wingbeat_samples(index: int, end_ns: int, frequency_hz: float, n: int, t: np.ndarray,
+                      R: np.ndarray, om: np.ndarray, pos: np.ndarray,
+                      vel: np.ndarray, finite: bool = False) -> WingbeatSamples:
+    """The one validation of a PlantWingbeat's fields, however they were read (typed message or
+    raw CDR): the flat float64 arrays as sent, checked and reshaped. `finite`: the caller has
+    shown all five arrays finite (their finiteness tests are skipped)."""
     if n < 1 or t.size != n or R.size != 9 * n or om.size != 3 * n:
         raise MessageError(f'PlantWingbeat sizes inconsistent: num_samples={n}, '
                            f'sample_time_s={t.size}, rotation={R.size}, '
                            f'angular_velocity={om.size}')
     # One finiteness test over the three arrays (the sum of finite values is finite, barring an
     # overflow to inf, which is then reported like any non-finite input); name the culprit after.
-    if not math.isfinite(float(t.sum()) + float(R.sum()) + float(om.sum())):
+    if not finite and not math.isfinite(float(t.sum()) + float(R.sum()) + float(om.sum())):
         _finite('PlantWingbeat.sample_time_s', t)
         _finite('PlantWingbeat.rotation', R)
         _finite('PlantWingbeat.angular_velocity', om)
         raise MessageError('PlantWingbeat samples overflow to a non-finite sum')
-    if not (math.isfinite(msg.frequency_hz) and msg.frequency_hz > 0.0):
-        raise MessageError(f'PlantWingbeat.frequency_hz = {msg.frequency_hz} must be > 0')
+    if not (math.isfinite(frequency_hz) and frequency_hz > 0.0):
+        raise MessageError(f'PlantWingbeat.frequency_hz = {frequency_hz} must be > 0')
     trans = []
-    for name in ('position', 'velocity'):
-        a = np.frombuffer(getattr(msg, name), dtype=np.float64)
+    for name, a in (('position', pos), ('velocity', vel)):
         if a.size not in (0, 3 * n):
             raise MessageError(f'PlantWingbeat.{name} has {a.size} entries; expected 0 or '
                                f'3 num_samples = {3 * n}')
-        if a.size and not math.isfinite(float(a.sum())):
+        if a.size and not finite and not math.isfinite(float(a.sum())):
             _finite(f'PlantWingbeat.{name}', a)
             raise MessageError(f'PlantWingbeat.{name} overflows to a non-finite sum')
         trans.append(a.reshape(n, 3) if a.size else None)
-    return WingbeatSamples(int(msg.wingbeat_index), time_ns(msg.header.stamp),
-                           float(msg.frequency_hz), t, R.reshape(n, 3, 3), om.reshape(n, 3),
+    return WingbeatSamples(index, end_ns, frequency_hz, t, R.reshape(n, 3, 3), om.reshape(n, 3),
                            *trans)
+
+
+def samples_from_msg(msg: PlantWingbeat) -> WingbeatSamples:
+    """Validate and unpack a PlantWingbeat (sizes consistent, all finite). Position and
+    velocity are optional (empty: None; a source without translation); if sent, 3 n each."""
+    return _wingbeat_samples(*_typed_wingbeat_fields(msg)[:-1])
+
+
+def _typed_wingbeat_fields(msg: PlantWingbeat) -> tuple:
+    """(index, end_ns, frequency_hz, n, t, R, omega, position, velocity, start_s) of a message:
+    the flat arrays as views of its array.array fields."""
+    def flat(values) -> np.ndarray:
+        return np.frombuffer(values, dtype=np.float64)
+    return (int(msg.wingbeat_index), time_ns(msg.header.stamp), float(msg.frequency_hz),
+            int(msg.num_samples), flat(msg.sample_time_s), flat(msg.rotation),
+            flat(msg.angular_velocity), flat(msg.position), flat(msg.velocity),
+            float(msg.wingbeat_start_s))
+
+
+# --- PlantWingbeat as serialized CDR (a raw subscription) --------------------------------------
+# rclpy's deserialize_message of a 100-sample PlantWingbeat costs more than the sensor callback
+# it feeds; its fields are read here straight from the bytes the subscription delivers (XCDR1, as
+# rmw_fastrtps writes it): a 4-byte encapsulation header, then each field at its natural
+# alignment counted from the end of that header; a float64 sequence is a uint32 count, then (if
+# not empty) padding to 8 and the doubles. The arrays are read-only views of the buffer.
+
+#: Encapsulation identifier of plain CDR, little endian (the first two header bytes).
+CDR_LE = b'\x00\x01'
+#: The body starts after the encapsulation header [bytes]; alignment counts from here.
+_CDR_BODY = 4
+_CDR_STAMP = struct.Struct('<iII')  # header.stamp sec, nanosec; frame_id length (incl. NUL)
+_CDR_SCALARS = struct.Struct('<qddI')  # wingbeat_index, frequency_hz, wingbeat_start_s, n
+_CDR_COUNT = struct.Struct('<I')
+_CDR_MEANS = struct.Struct('<6d')  # mean_euler, mean_angular_velocity (read: their bytes exist)
+#: The float64 sequences of PlantWingbeat, in field order.
+_CDR_SEQUENCES = ('sample_time_s', 'rotation', 'angular_velocity', 'position', 'velocity')
+_EMPTY = np.empty(0)
+_EMPTY.flags.writeable = False
+
+
+def _align8(offset: int) -> int:
+    return (offset + 7) & ~7
+
+
+def _cdr_wingbeat_fields(data: bytes) -> tuple:
+    """_typed_wingbeat_fields of a serialized PlantWingbeat; MessageError if the bytes are not
+    one (other encapsulation, truncated, a length past the end)."""
+    if data[:2] != CDR_LE:
+        raise MessageError(f'PlantWingbeat CDR: encapsulation {bytes(data[:2]).hex() or "none"}, '
+                           f'expected {CDR_LE.hex()} (plain CDR, little endian)')
+    size = len(data)
+    try:
+        sec, nanosec, frame_len = _CDR_STAMP.unpack_from(data, _CDR_BODY)
+        rel = _align8(12 + frame_len)  # the body offset after the stamp and frame_id
+        index, frequency_hz, start_s, n = _CDR_SCALARS.unpack_from(data, _CDR_BODY + rel)
+        rel += _CDR_SCALARS.size
+        arrays = []
+        first = None  # body offset of the first double
+        for name in _CDR_SEQUENCES:
+            (count,) = _CDR_COUNT.unpack_from(data, _CDR_BODY + rel)
+            rel += _CDR_COUNT.size
+            if count:
+                rel = _align8(rel)
+                first = rel if first is None else first
+                if _CDR_BODY + rel + 8 * count > size:
+                    raise MessageError(f'PlantWingbeat CDR truncated: {name} has {count} '
+                                       f'entries, past the end of {size} bytes')
+                arrays.append(np.frombuffer(data, np.float64, count, _CDR_BODY + rel))
+                rel += 8 * count
+            else:
+                arrays.append(_EMPTY)
+        _CDR_MEANS.unpack_from(data, _CDR_BODY + _align8(rel))
+    except struct.error:
+        raise MessageError(f'PlantWingbeat CDR truncated: {size} bytes') from None
+    return (index, sec * NS_PER_S + nanosec, frequency_hz, n, *arrays, start_s), first, rel
+
+
+def _cdr_fields_checked(data: bytes) -> tuple[tuple, bool]:
+    """_cdr_wingbeat_fields and whether all its arrays are finite, shown by one sum over the
+    span from the first double to the last: 8-aligned at both ends, so it reads as doubles,
+    the arrays and the counts and padding between them. A finite sum proves every array finite;
+    otherwise (a non-finite sample, or padding bytes that read as one) the validation tests
+    each array itself."""
+    fields, first, end = _cdr_wingbeat_fields(data)
+    if first is None:
+        return fields, False
+    span = np.frombuffer(data, np.float64, (end - first) // 8, _CDR_BODY + first)
+    return fields, math.isfinite(float(span.sum()))
+
+
+def samples_from_cdr(data: bytes) -> WingbeatSamples:
+    """samples_from_msg of a serialized PlantWingbeat (a raw subscription's bytes), without
+    building the message: the same result and checks; arrays are read-only views of `data`."""
+    fields, finite = _cdr_fields_checked(data)
+    return _wingbeat_samples(*fields[:-1], finite=finite)
+
+
+def wingbeat_index_from_cdr(data: bytes) -> int | None:
+    """The wingbeat_index of a serialized PlantWingbeat, for a rejection's log line; None if
+    the bytes do not reach it or are not little-endian CDR."""
+    if data[:2] != CDR_LE:
+        return None
+    try:
+        (frame_len,) = _CDR_COUNT.unpack_from(data, _CDR_BODY + 8)
+        return _CDR_SCALARS.unpack_from(data, _CDR_BODY + _align8(12 + frame_len))[0]
+    except struct.error:
+        return None
 
 
 class NoPositionError(MessageError):
@@ -193,26 +298,27 @@ class PoseSamples:
     position: np.ndarray  # (n, 3) [m, fixed frame]
 
 
-def pose_samples_from_msg(msg: PlantWingbeat) -> PoseSamples:
-    """Validate and unpack a PlantWingbeat's poses: samples_from_msg's checks, then position (3n,
-    finite; empty: NoPositionError), velocity (3n or empty, finite) and a finite start time."""
-    s = samples_from_msg(msg)
-    n = s.t_s.size
-    pos = np.frombuffer(msg.position, dtype=np.float64)
-    vel = np.frombuffer(msg.velocity, dtype=np.float64)
-    if pos.size == 0:
+def _pose_samples(fields: tuple, finite: bool = False) -> PoseSamples:
+    s = _wingbeat_samples(*fields[:-1], finite=finite)
+    start_s = fields[-1]
+    if s.position_m is None:
         raise NoPositionError('PlantWingbeat.position is empty: this plant publishes no position '
                               '(attitude-only plant), so there is no pose to track')
-    if pos.size != 3 * n or vel.size not in (0, 3 * n):
-        raise MessageError(f'PlantWingbeat sizes inconsistent: num_samples={n}, '
-                           f'position={pos.size}, velocity={vel.size}')
-    if not math.isfinite(float(pos.sum()) + float(vel.sum()) + float(msg.wingbeat_start_s)):
-        _finite('PlantWingbeat.position', pos)
-        _finite('PlantWingbeat.velocity', vel)
-        _finite('PlantWingbeat.wingbeat_start_s', [msg.wingbeat_start_s])
-        raise MessageError('PlantWingbeat positions overflow to a non-finite sum')
-    return PoseSamples(s.index, round(msg.wingbeat_start_s * NS_PER_S), s.end_ns, s.t_s, s.R,
-                       pos.reshape(n, 3))
+    if not math.isfinite(start_s):
+        raise MessageError('PlantWingbeat.wingbeat_start_s contains non-finite values')
+    return PoseSamples(s.index, round(start_s * NS_PER_S), s.end_ns, s.t_s, s.R, s.position_m)
+
+
+def pose_samples_from_msg(msg: PlantWingbeat) -> PoseSamples:
+    """Validate and unpack a PlantWingbeat's poses: samples_from_msg's checks (position and
+    velocity 3n or empty, finite), then position not empty (NoPositionError) and a finite start
+    time."""
+    return _pose_samples(_typed_wingbeat_fields(msg))
+
+
+def pose_samples_from_cdr(data: bytes) -> PoseSamples:
+    """pose_samples_from_msg of a serialized PlantWingbeat (as samples_from_cdr)."""
+    return _pose_samples(*_cdr_fields_checked(data))
 
 
 def thorax_msg(index: int, end_ns: int, t_s: np.ndarray, inputs_uNm: np.ndarray,
