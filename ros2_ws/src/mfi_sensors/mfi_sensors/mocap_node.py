@@ -12,7 +12,9 @@ plant) is such a rejection too, counted also in `no_position`, so nothing is pub
 A repeated plant message (the hello and liveness re-asks) gets the same bundle again, without a
 new draw and without publishing its samples twice; a new wingbeat -1 (the pre-flight hold, also
 after the plant's reset service) starts a new flight: the grid, buffer and estimator restart.
-Noise comes from the seed's fourth stream (mfi_sensors.suite.sensor_generator(seed, 'mocap')).
+The subscription is raw (conversions.pose_samples_from_cdr reads the serialized fields, as the
+sensor nodes do). Noise comes from the seed's fourth stream
+(mfi_sensors.suite.sensor_generator(seed, 'mocap')).
 """
 
 from __future__ import annotations
@@ -65,7 +67,7 @@ class MocapNode(Node):
         self.wingbeat_pub = self.create_publisher(MocapWingbeat, topics.MOCAP_WINGBEAT,
                                                   qos.WINGBEAT_QOS)
         self.sub = self.create_subscription(
-            PlantWingbeat, topics.PLANT_WINGBEAT, self._on_wingbeat, qos.WINGBEAT_QOS)
+            PlantWingbeat, topics.PLANT_WINGBEAT, self._on_wingbeat, qos.WINGBEAT_QOS, raw=True)
         # Minimum 0: a graph may read none of the three (no position controller, no recorder);
         # the expected_subscribers the launcher gives still hold the start until they match.
         self.ready = ReadyReporter(
@@ -76,19 +78,24 @@ class MocapNode(Node):
             f'lost fraction {config.lost_fraction:.3g}, velocity lag '
             f'{config.ramp_lag_s() * 1e3:.3g} ms and noise {config.velocity_noise_std():.3g} m/s')
 
-    def _on_wingbeat(self, msg: PlantWingbeat) -> None:
-        key = (int(msg.wingbeat_index), conv.time_ns(msg.header.stamp), bytes(msg.rotation),
-               bytes(msg.position))
+    def _on_wingbeat(self, data: bytes) -> None:
+        """One serialized PlantWingbeat (the raw subscription's bytes)."""
+        try:
+            s = conv.pose_samples_from_cdr(data)
+        except conv.MessageError as err:
+            self._reject(conv.wingbeat_index_from_cdr(data), err)
+            return
+        # Not the bytes themselves: a republished message may differ in its padding bytes.
+        key = (s.index, s.end_ns, s.R.tobytes(), s.position.tobytes())
         if key == self._last_key:
             self.wingbeat_pub.publish(self._last_out)
             return
         try:
-            s = conv.pose_samples_from_msg(msg)
             if s.index < 0:  # the pre-flight hold: a new flight
                 self.core.reset()
             r = self.core.step(s.start_ns, s.end_ns, s.t_s, s.position, s.R)
-        except (conv.MessageError, SensorInputError) as err:
-            self._reject(msg, err)
+        except SensorInputError as err:
+            self._reject(s.index, err)
             return
         for j, t_ns in enumerate(r.t_ns.tolist()):
             self.pose_pub.publish(conv.mocap_pose_msg(t_ns, r.position[j], r.R[j]))
@@ -109,9 +116,10 @@ class MocapNode(Node):
             f'({self.no_position} without position)')
         super().destroy_node()
 
-    def _reject(self, msg: PlantWingbeat, err: Exception) -> None:
+    def _reject(self, index: int | None, err: Exception) -> None:
         self.rejected += 1
-        text = (f'rejected plant message {msg.wingbeat_index} ({self.rejected} so far, '
+        shown = '?' if index is None else index
+        text = (f'rejected plant message {shown} ({self.rejected} so far, '
                 f'{self.no_position + isinstance(err, conv.NoPositionError)} without position): '
                 f'{err}')
         # Two call sites, two throttles: a plant without position is said apart from other faults.

@@ -3,7 +3,9 @@ convert it, call the sensor core, publish one reading per wingbeat stamped with 
 in sim time and carrying its wingbeat index.
 
 A malformed or non-finite plant message is rejected, logged and counted (`rejected`), never a
-crash.
+crash. The subscription is raw: the callback reads the serialized message's fields itself
+(conversions.samples_from_cdr), without rclpy building a PlantWingbeat first (which cost more
+than the measurement).
 Noise comes from a numpy Generator seeded by the `seed` parameter through the same SeedSequence
 spawn as mfi_sensors.suite.SensorSuite, so a node and the batch path draw the same noise.
 
@@ -59,7 +61,7 @@ class SensorNode(Node):
         self._last_out = None
         self.pub = self.create_publisher(out_type, out_topic, qos.WINGBEAT_QOS)
         self.sub = self.create_subscription(
-            PlantWingbeat, topics.PLANT_WINGBEAT, self._on_wingbeat, qos.WINGBEAT_QOS
+            PlantWingbeat, topics.PLANT_WINGBEAT, self._on_wingbeat, qos.WINGBEAT_QOS, raw=True
         )
         self.ready = ReadyReporter(self, [self.pub], [self.sub])
 
@@ -84,23 +86,31 @@ class SensorNode(Node):
             self.get_logger().error(f'flight {self.flight}: flight_seeds has only '
                                     f'{len(self.flight_seeds)} seeds; the noise stream goes on')
 
-    def _on_wingbeat(self, msg: PlantWingbeat) -> None:
-        key = (int(msg.wingbeat_index), bytes(msg.rotation))
+    def _on_wingbeat(self, data: bytes) -> None:
+        """One serialized PlantWingbeat (the raw subscription's bytes)."""
+        try:
+            samples = conv.samples_from_cdr(data)
+        except conv.MessageError as err:
+            self._reject(conv.wingbeat_index_from_cdr(data), err)
+            return
+        # Not the bytes themselves: a republished message may differ in its padding bytes.
+        key = (samples.index, samples.R.tobytes())
         if key == self._last_key:
             self.pub.publish(self._last_out)
             return
         try:
-            samples = conv.samples_from_msg(msg)
             if self._last_index is not None and samples.index < self._last_index:
                 self._new_flight()
             self._last_index = samples.index
             out = self.measure(samples)
-        except (conv.MessageError, SensorInputError) as err:
-            self.rejected += 1
-            self.get_logger().warn(
-                f'rejected plant message {msg.wingbeat_index} ({self.rejected} so far): {err}'
-            )
+        except SensorInputError as err:
+            self._reject(samples.index, err)
             return
         self.pub.publish(out)
         self.published += 1
         self._last_key, self._last_out = key, out
+
+    def _reject(self, index: int | None, err: Exception) -> None:
+        self.rejected += 1
+        self.get_logger().warn(f'rejected plant message {"?" if index is None else index} '
+                               f'({self.rejected} so far): {err}')
