@@ -15,6 +15,7 @@ import rclpy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from node_harness import matched, private_graph, spin_until
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 
 from mfi_common import topics
 from mfi_common.ros import conversions as conv
@@ -207,7 +208,9 @@ def _malformed():
     r = list(bad_rotation.rotation)
     r[4] = math.inf
     bad_rotation.rotation = array.array('d', r)
-    return [nan, short, bad_rotation, PlantWingbeat()]
+    data = serialize_message(_wingbeat(0))  # garbled bytes: the node's subscription is raw
+    return [nan, short, bad_rotation, PlantWingbeat(), data[:len(data) // 3],
+            b'\x00\x00' + data[2:]]
 
 
 def test_malformed_and_position_less_messages_are_rejected_and_counted(graph) -> None:

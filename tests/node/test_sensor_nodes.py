@@ -1,7 +1,8 @@
 """The three sensor nodes in process: per plant wingbeat one reading, equal to the sensor core with
 the same seed (the same noise stream as the batch path), stamped with the wingbeat's end and its
-index; malformed or non-finite plant messages rejected and counted, never a crash; a repeated
-plant message answered with the cached reading (no new noise draw)."""
+index; malformed or non-finite plant messages (garbled bytes too: the subscription is raw)
+rejected and counted, never a crash; a repeated plant message answered with the cached reading
+(no new noise draw)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import pytest
 import rclpy
 from node_harness import matched, private_graph, spin_until
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 
 from mfi_common import topics
 from mfi_common.ros import conversions as conv
@@ -123,7 +125,10 @@ def _malformed():
     r[4] = math.nan
     nan.rotation = array.array('d', r)
     empty = type(good)()
-    return [short, nan, empty]
+    # Bytes no typed message can be: the node's subscription is raw and decodes them itself.
+    data = serialize_message(good)
+    garbled = [data[:len(data) // 2], b'\x00\x00' + data[2:], data[:3]]
+    return [short, nan, empty, *garbled]
 
 
 def test_malformed_plant_messages_are_rejected_and_counted(sensor) -> None:
