@@ -112,6 +112,22 @@ def test_repeated_wingbeat_gets_the_cached_reading(sensor) -> None:
     assert got[0] == got[1] and node.published == 1
 
 
+def test_a_repeat_with_other_padding_bytes_is_still_a_repeat(sensor) -> None:
+    """CDR padding is unspecified (rmw_fastrtps leaves what the buffer held): the cache keys on
+    the index and rotation samples, not on the bytes."""
+    _, executor, node, pub, got, *_ = sensor
+    msg = _wingbeats()[0]
+    pub.publish(msg)
+    spin_until(executor, lambda: len(got) == 1, 'the reading')
+    data = bytearray(serialize_message(msg))
+    # frame_id 'world': sample_time_s's doubles from body offset 56; then rotation's count, pad
+    pad = 4 + 56 + 8 * msg.num_samples + 4
+    data[pad:pad + 4] = b'\xa5' * 4
+    pub.publish(bytes(data))
+    spin_until(executor, lambda: len(got) == 2, 'the repeat')
+    assert got[0] == got[1] and node.published == 1 and node.rejected == 0
+
+
 def _malformed():
     good = _wingbeats()[0]
     short = type(good)()
