@@ -7,8 +7,9 @@ wingbeat k, byte for byte as recorded. In lockstep mode wingbeat k+1 goes out on
 KinematicCommand with wingbeat_index k+1 has arrived on mfi/command; after the last wingbeat of
 the bag the driver waits for its command too, then ends with done_code 0. A command that does not
 come within `liveness_timeout_s` ends the run with an error naming the silent topic (done_code
-EXIT_LIVENESS). In paced mode the wingbeats go out at the bag's sim-time rate times
-`real_time_factor` and late commands are counted, never waited for.
+EXIT_LIVENESS). In paced mode the wingbeats go out one per mean wingbeat period of the bag
+divided by `real_time_factor` (a steady-clock timer, as the plant paces) and late commands are
+counted, never waited for.
 
 Start-up barrier: the first wingbeat goes out once every sensor publisher has a matched
 subscription, the command subscription has a matched publisher, and every node named in
@@ -61,7 +62,7 @@ NODE_NAME = 'bag_replay'
 EXIT_LIVENESS = 3
 #: Exit status when the start-up barrier is not met in time.
 EXIT_STARTUP = 4
-#: Period of the supervision timer [s, wall]: barrier checks, liveness and pacing resolution.
+#: Period of the supervision timer [s, wall]: barrier checks and liveness (paced mode has its own).
 TICK_S = 0.005
 #: The replayed streams in publication order within a wingbeat, with their types.
 SENSORS = ((topics.OCELLI, OcelliReading), (topics.COMPASS, CompassReading),
@@ -177,7 +178,6 @@ class BagReplayNode(Node):
         self._steady = RosClock(clock_type=ClockType.STEADY_TIME)
         self._t0 = time.monotonic()
         self._deadline = self._t0 + self.startup_s
-        self._pace_t0 = 0.0
         self._timer = self.create_timer(TICK_S, self._tick, clock=self._steady)
         first, last = self.wingbeats[0][0], self.wingbeats[-1][0]
         self.get_logger().info(
@@ -229,25 +229,20 @@ class BagReplayNode(Node):
                 self._fail(EXIT_STARTUP, f'start-up barrier not met within {self.startup_s:g} s: '
                                          f'still waiting for {", ".join(waiting)}')
             return
-        if self.mode == 'lockstep':
-            if self._awaiting is not None and now > self._deadline:
-                self._fail(EXIT_LIVENESS, f'liveness: no KinematicCommand with wingbeat_index '
-                                          f'{self._awaiting} on {self.command_topic} within '
-                                          f'{self.liveness_s:g} s (silent topic: '
-                                          f'{self.command_topic})')
+        if self.mode == 'lockstep' and self._awaiting is not None and now > self._deadline:
+            self._fail(EXIT_LIVENESS, f'liveness: no KinematicCommand with wingbeat_index '
+                                      f'{self._awaiting} on {self.command_topic} within '
+                                      f'{self.liveness_s:g} s (silent topic: '
+                                      f'{self.command_topic})')
+
+    def _pace(self) -> None:
+        """Paced: the next wingbeat, one per period of the pace timer; after the last, one more
+        period for its command, then done."""
+        if self.done_code is not None:
             return
-        # paced: publish every wingbeat whose wall time has come
-        first_stamp = self.wingbeats[0][1]
-        while self._next < len(self.wingbeats):
-            due = self._pace_t0 + (self.wingbeats[self._next][1] - first_stamp) / NS_PER_S \
-                / self.rtf
-            if now < due:
-                return
+        if self._next < len(self.wingbeats):
             self._publish_next()
-        # last wingbeat out: one more period for its command, then done
-        period_s = self._period_s() / self.rtf
-        if now >= self._pace_t0 + (self.wingbeats[-1][1] - first_stamp) / NS_PER_S / self.rtf \
-                + period_s:
+        else:
             self._finish()
 
     def _period_s(self) -> float:
@@ -258,10 +253,13 @@ class BagReplayNode(Node):
 
     def _start(self) -> None:
         self._started = True
-        self._pace_t0 = time.monotonic()
         self.get_logger().info('start-up barrier met: replay starts')
         if self.mode == 'lockstep':
             self._publish_next()
+        else:  # a timer of its own: the supervision tick (TICK_S) would publish in bursts
+            self._publish_next()
+            self._pace_timer = self.create_timer(self._period_s() / self.rtf, self._pace,
+                                                 clock=self._steady)
 
     def _publish_next(self) -> None:
         k, stamp, payloads = self.wingbeats[self._next]
