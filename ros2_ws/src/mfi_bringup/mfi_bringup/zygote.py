@@ -49,7 +49,7 @@ from typing import Any
 #: What every node imports (measured: 0.25 s of CPU for numpy and rclpy, per process).
 COMMON_PRELOAD = ('numpy', 'rclpy', 'rclpy.node', 'rclpy.qos', 'rclpy.executors',
                   'rclpy.experimental', 'mfi_msgs.msg', 'mfi_msgs.srv', 'mfi_common.ros.runner',
-                  'mfi_common.ros.barrier', 'mfi_common.ros.conversions', 'scipy.linalg')
+                  'mfi_common.ros.barrier', 'mfi_common.ros.conversions')
 #: Linux prctl option: deliver a signal to this process when its parent dies.
 PR_SET_PDEATHSIG = 1
 #: sigset_t size of glibc [bytes] (LTTng-UST's fork hooks save the signal mask there).
@@ -136,14 +136,38 @@ def is_own_python_script(path: str) -> bool:
     return os.path.realpath(interpreter) == os.path.realpath(sys.executable)
 
 
+def start_numba() -> None:
+    """Import numba's array support with its BLAS check deferred.
+
+    numba.np.arraymath asks at import whether scipy's BLAS is there (`_check_blas`, which
+    imports scipy.linalg: 0.26-0.4 s of CPU on the zygote's serial path before the kernels
+    load, docs/performance.md), only to pick np.correlate's and np.convolve's implementation
+    when one is compiled. scipy is a dependency of the stack, so the answer is yes; the check is
+    made to pass without the import, and every real BLAS use (numba.np.linalg calls
+    ensure_blas itself when it compiles one) still imports scipy.linalg where it is needed, as
+    the controller does after its fork.
+    """
+    if 'numba.np.arraymath' in sys.modules:
+        return
+    from numba.np import linalg as numba_linalg
+    ensure_blas = numba_linalg.ensure_blas
+    numba_linalg.ensure_blas = lambda: None
+    try:
+        import numba.np.arraymath as arraymath
+    finally:
+        numba_linalg.ensure_blas = ensure_blas
+    arraymath.ensure_blas = ensure_blas  # as imported: the real check for any later caller
+
+
 def preload(module: str, warm_up: str) -> None:
-    """Import `module` and run `warm_up` ('module:function') here, once for every child. A
-    failure is left to the child: it imports the module again and fails in its own log, as an
-    exec'd node would."""
+    """Import `module` and run `warm_up` ('module:function') here, once for every child (numba
+    started first, start_numba). A failure is left to the child: it imports the module again and
+    fails in its own log, as an exec'd node would."""
     try:
         if module:
             importlib.import_module(module)
         if warm_up:
+            start_numba()
             mod, _, func = warm_up.partition(':')
             getattr(importlib.import_module(mod), func)()
     except Exception:  # the child reports it

@@ -1,0 +1,44 @@
+"""The zygote starts numba without scipy.linalg (mfi_bringup.zygote.start_numba): the BLAS check
+still says yes, and a kernel that needs BLAS still gets it (scipy.linalg imported then)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+pytestmark = pytest.mark.core
+
+PROBE = textwrap.dedent("""
+    import json, sys
+    import numpy as np
+    from mfi_bringup.zygote import start_numba
+    start_numba()
+    import numba
+    from numba.np import arraymath, linalg
+    out = {'scipy_after_start': 'scipy.linalg' in sys.modules, 'have_blas': arraymath._HAVE_BLAS,
+           'check_restored': arraymath.ensure_blas is linalg.ensure_blas}
+    rng = np.random.default_rng(3)
+    a, b = rng.normal(size=(4, 3)), rng.normal(size=(3, 5))
+    dot = numba.njit(lambda x, y: np.dot(x, y))  # BLAS through scipy's cython_blas
+    corr = numba.njit(lambda x, y: np.correlate(x, y))  # the function the check decides for
+    out['dot_err'] = float(np.max(np.abs(dot(a, b) - a @ b)))
+    x, y = rng.normal(size=7), rng.normal(size=7)
+    out['corr_err'] = float(np.max(np.abs(corr(x, y) - np.correlate(x, y))))
+    out['scipy_after_dot'] = 'scipy.linalg' in sys.modules
+    print(json.dumps(out))
+""")
+
+
+def test_numba_starts_without_scipy_linalg_and_blas_still_works() -> None:
+    run = subprocess.run([sys.executable, '-c', PROBE], capture_output=True, text=True,
+                         timeout=300, check=False)
+    assert run.returncode == 0, run.stderr[-3000:]
+    out = json.loads(run.stdout.strip().splitlines()[-1])
+    assert out['scipy_after_start'] is False  # the 0.26-0.4 s import is not paid at start
+    assert out['have_blas'] is True and out['check_restored'] is True
+    assert out['dot_err'] < 1e-12 and out['corr_err'] < 1e-12
+    assert out['scipy_after_dot'] is True  # the real BLAS use imported it
