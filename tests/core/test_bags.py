@@ -168,3 +168,47 @@ def test_metadata_with_kept_segment_entries_equals_the_whole_document(tmp_path):
         range(-1, 60))
     info = yaml.safe_load(text)['rosbag2_bagfile_information']
     assert [t['message_count'] for t in info['topics_with_message_count']] == [61, 20]
+
+
+def _inner_metadata(mcap_file) -> str:
+    """The rosbag2 metadata text of a segment's MCAP metadata record (a length-prefixed string
+    after its key, as rosbags writes it)."""
+    data = mcap_file.read_bytes()
+    key = b'serialized_metadata'
+    at = data.index(key) + len(key)
+    size = int.from_bytes(data[at:at + 4], 'little')
+    return data[at + 4:at + 4 + size].decode()
+
+
+def test_each_segments_own_metadata_is_the_plain_emission_of_its_counts(tmp_path):
+    """The .mcap's metadata record, with each topic's entry emitted once and its count put in
+    (bags._SegmentCloseDumper), is byte for byte what emitting its content whole gives, and its
+    counts add up to what was written to each topic."""
+    import yaml
+
+    store = bags.make_typestore()
+    writer = bags.BagWriter(tmp_path / 'bag', 'mcap', split_period_ns=SPLIT_NS)
+    written = {'/a': 0, '/b': 0, '/c': 0}
+    for name in written:
+        writer.add_topic(name, 'mfi_msgs/msg/OcelliReading', [])
+    rng = np.random.default_rng(5)
+    for k in range(-1, 45):
+        for name in written:
+            if rng.random() < {'/a': 1.0, '/b': 0.5, '/c': 0.2}[name]:
+                writer.write(name, *ocelli_cdr(store, k))
+                written[name] += 1
+    writer.close()
+    files = bags.bag_summary(tmp_path / 'bag').files
+    assert len(files) >= 4
+    counted = dict.fromkeys(written, 0)
+    for f in files:
+        text = _inner_metadata(tmp_path / 'bag' / f)
+        doc = yaml.safe_load(text)
+        plain = yaml.dump(doc, Dumper=bags._YamlDumper, default_flow_style=False,
+                          sort_keys=False).strip()
+        assert text == plain
+        for entry in doc['topics_with_message_count']:
+            counted[entry['topic_metadata']['name']] += entry['message_count']
+        assert doc['message_count'] == sum(e['message_count']
+                                           for e in doc['topics_with_message_count'])
+    assert counted == written

@@ -87,14 +87,36 @@ class _LibyamlDumper:
 class _SegmentCloseDumper(_LibyamlDumper):
     """As _LibyamlDumper, but the whole document of the segment's own metadata.yaml is not
     emitted: Writer.close writes it into the open segment's folder, which _close_segment deletes
-    unread right after (the bag's metadata.yaml is ours). The copy in the .mcap's metadata record
-    (the inner rosbag2_bagfile_information) is emitted as before. It was half of the YAML per
-    segment, ~3% of the composed graph's CPU (docs/performance.md)."""
+    unread right after (the bag's metadata.yaml is ours). It was half of the YAML per segment,
+    ~3% of the composed graph's CPU (docs/performance.md). The copy in the .mcap's metadata
+    record (the inner rosbag2_bagfile_information) is emitted with each topic's entry (its name,
+    type, QoS and hash, which never change) emitted once and its count put in: the same text,
+    most of the other 3%."""
+
+    _entries: ClassVar[dict[str, str]] = {}
 
     def dump(self, data: Any, stream: Any) -> None:
         if isinstance(data, dict) and list(data) == ['rosbag2_bagfile_information']:
             return
-        super().dump(data, stream)
+        entries = data.get('topics_with_message_count') if isinstance(data, dict) else None
+        if not entries or self.default_flow_style is not False:
+            super().dump(data, stream)
+            return
+        # A block list under a key at indent 0: its items at indent 0 (libyaml's indentless
+        # sequence), so each item's text stands as emitted alone.
+        text = _yaml_text({**data, 'topics_with_message_count': _TOPICS_SLOT})
+        items = ''.join(self._entry(e) for e in entries)
+        stream.write(text.replace(f'topics_with_message_count: {_TOPICS_SLOT}\n',
+                                  f'topics_with_message_count:\n{items}'))
+
+    def _entry(self, entry: dict[str, Any]) -> str:
+        meta = entry['topic_metadata']
+        key = repr(meta)
+        text = self._entries.get(key)
+        if text is None:
+            text = self._entries[key] = _yaml_text(
+                [{'topic_metadata': meta, 'message_count': _COUNT_SLOT}])
+        return text.replace(_COUNT_SLOT, str(int(entry['message_count'])))
 
 
 class _QosDumper(_LibyamlDumper):
