@@ -1,9 +1,7 @@
 """Closed-loop speed of the node graph (issue 5, item 11): wingbeats/s and real-time factor.
 
-Usage: ``python scripts/bench_graph.py [--wingbeats 3000] [--repeats 1] [--out DIR]
-[--scenario scenarios/open_loop.yaml] [--only graph,bare,composed,bare_composed]``
-
-Measures, in one run of this script (mfi_bringup.graph_speed, mfi_bringup.bare_chain):
+Measures, in one run of this script (mfi_bringup.graph_speed, mfi_bringup.bare_chain; `--only`
+picks some, `--help` lists the options):
 
 (a) graph: the full multi-process graph (plant, three sensors, excitation node, recorder; lockstep)
     started through mfi_bringup.launcher from the scenario (default scenarios/open_loop.yaml);
@@ -19,13 +17,12 @@ Measures, in one run of this script (mfi_bringup.graph_speed, mfi_bringup.bare_c
     read back), medians of --lifecycle runs per --spawn mode (run.spawn), each process's phases;
 (f) paced (item 5): the full graph paced at real time for --paced wingbeats: the latency from a
     wingbeat's publish to its command's arrival at the plant (p50, p99, max) and the late count;
-(g) the same for the loop hardware has (README, "Swap in hardware"): a driver sending /clock and
-    the three readings per wingbeat (bag_replay_node, paced, replaying a lockstep hover flight of
-    --paced wingbeats recorded first) and the LQR controller.
+(g) driver: the same for the loop hardware has (README, "Swap in hardware"): a driver sending
+    /clock and the three readings per wingbeat (bag_replay_node, paced, replaying a lockstep hover
+    flight of --paced wingbeats recorded first) and the LQR controller.
 
 Speed is steady state: every plant (real or bare) logs its wingbeats per wall second over the
-second half of the flight. Real time is the 150 Hz wingbeat. Targets (2-core machine): (a) >= 750
-wingbeats/s (5x) and within 1.3x of (b); (c) >= 3750 wingbeats/s (25x) and >= 50% of (d).
+second half of the flight (real time: the 150 Hz wingbeat). Each figure is printed with its target.
 """
 
 from __future__ import annotations
@@ -33,33 +30,31 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
+import tempfile
+from pathlib import Path
 
 import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
 
 from mfi_bringup.graph_speed import (
     MEASURES,
     OPEN_LOOP,
+    PHASES,
     driver_latency,
     lifecycle,
     measure,
     paced_latency,
+    phase_rows,
 )
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 
-#: Targets of issue 5, item 11 [wingbeats/s] and the allowed ratio of (b) to (a).
-TARGET_GRAPH = 750.0
-TARGET_COMPOSED = 3750.0
-TARGET_RATIO = 1.3
-#: Issue 12 item 4: the composed graph's speed as a share of the composed bare chain's.
-TARGET_COMPOSED_SHARE = 0.5
+#: Targets of issue 5, item 11: (a) and (c) [wingbeats/s], the allowed ratio of (b) to (a), and
+#: of issue 12 item 4: (c) as a share of (d).
+TARGET_GRAPH, TARGET_COMPOSED, TARGET_RATIO, TARGET_COMPOSED_SHARE = 750.0, 3750.0, 1.3, 0.5
 #: Issue 12 targets [s]: launcher start to the hold, to wingbeat 0; last wingbeat to all gone.
 TARGET_HOLD_S, TARGET_FIRST_S, TARGET_STOP_S = 1.5, 2.0, 0.5
 #: Issue 12 item 5: paced p99 latency [ms], and no late command.
 TARGET_P99_MS = 2.0
-EXTRA = ('lifecycle', 'paced')
-#: Per-process phases shown (from -> to, mfi_common.phases marks and the launcher's times).
-PHASES = (('spawned', 'main'), ('main', 'built'), ('built', 'ready'), ('stop requested', 'exit'),
-          ('exit', 'gone'))
+EXTRA = ('lifecycle', 'paced', 'driver')
 
 
 def _line(label: str, v: float, target: float | None = None) -> str:
@@ -87,18 +82,8 @@ def print_lifecycle(repeats: int, out: str | None, spawns: tuple[str, ...]) -> N
         print(f'  bags read back: {[s["messages"] for s in r["samples"]]} messages')
         print('  per process, median [s]: ' + ', '.join(f'{a} -> {b}' for a, b in PHASES)
               + '; CPU [s] to main, to built (zygote: preloaded, last fork)')
-        nan, total = float('nan'), 0.0
-        for name, ph in r['procs'].items():
-            for key in ('built', 'ready', 'cpu built'):  # the marks are 'built <node name>', ...
-                ph.setdefault(key, next((v for k, v in ph.items() if k.startswith(key)), nan))
-            if ph['ready'] != ph['ready']:
-                ph['ready'] = ph['built']  # the plant and the recorder: their own checks
-            cells = [ph.get(b, nan) - ph.get(a, nan) for a, b in PHASES]
-            cpu = [ph.get('cpu main', nan), ph['cpu built']]
-            total += cpu[1]
-            print(f'  {name:10s} ' + ' '.join(f'{c:6.2f}' for c in cells) + ' | '
-                  + ' '.join(f'{c:5.2f}' for c in cpu))
-        print(f'  CPU to built, all processes: {total:.2f} s')
+        rows, total = phase_rows(r['procs'])
+        print('\n'.join(rows) + f'\n  CPU to built, all processes: {total:.2f} s')
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -113,26 +98,25 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--paced', type=int, default=10_000, help='paced wingbeats (real time)')
     ap.add_argument('--spawn', default='zygote,exec', help='lifecycle run.spawn modes')
     a = ap.parse_args(argv)
-    only = tuple(k for k in a.only.split(',') if k and k not in EXTRA)
-    if 'lifecycle' in a.only.split(','):
+    asked = a.only.split(',')
+    only = tuple(k for k in asked if k and k not in EXTRA)
+    if 'lifecycle' in asked:
         print_lifecycle(a.lifecycle, a.out and os.path.join(a.out, 'lifecycle'),
                         tuple(a.spawn.split(',')))
-    if 'paced' in a.only.split(','):
-        import tempfile
-        from pathlib import Path
-
+    paced = [(label, fn, kind) for label, fn, kind in (
+        ('(f) full simulated graph', paced_latency, 'paced'),
+        ('(g) hardware loop: driver + LQR', driver_latency, 'driver')) if kind in asked]
+    if paced:
         base = Path(a.out or tempfile.mkdtemp(prefix='bench_paced_'))
         print(f'paced at real time, {a.paced} wingbeats: latency from a wingbeat out to its '
               'command in')
-        for label, fn, where in (
-                ('(f) full simulated graph', paced_latency, base / 'paced'),
-                ('(g) hardware loop: driver + LQR', driver_latency, base / 'driver')):
-            r = fn(a.paced, where)
-            ok = r['p99_ms'] < TARGET_P99_MS and r['late'] == 0
-            print(f'{label:38s} p50 {r["p50_ms"]:.3f} ms, p99 {r["p99_ms"]:.3f} ms, max '
-                  f'{r["max_ms"]:.3f} ms over {r["count"]} commands, {r["late"]} late (target '
-                  f'p99 < {TARGET_P99_MS:g} ms and none late: {"met" if ok else "NOT met"}; '
-                  f'load average {os.getloadavg()[0]:.2f}); logs in {where}')
+    for label, fn, kind in paced:
+        r = fn(a.paced, where := base / kind)
+        ok = r['p99_ms'] < TARGET_P99_MS and r['late'] == 0
+        print(f'{label:38s} p50 {r["p50_ms"]:.3f} ms, p99 {r["p99_ms"]:.3f} ms, max '
+              f'{r["max_ms"]:.3f} ms over {r["count"]} commands, {r["late"]} late (target p99 < '
+              f'{TARGET_P99_MS:g} ms and none late: {"met" if ok else "NOT met"}; load average '
+              f'{os.getloadavg()[0]:.2f}); logs in {where}')
     if not only:
         return 0
     r = measure(a.wingbeats, a.repeats, a.out, a.scenario, only)

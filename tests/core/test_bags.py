@@ -180,12 +180,25 @@ def _inner_metadata(mcap_file) -> str:
     return data[at + 4:at + 4 + size].decode()
 
 
-def test_each_segments_own_metadata_is_the_plain_emission_of_its_counts(tmp_path):
+def test_each_segments_own_metadata_is_the_plain_emission_of_its_counts(tmp_path, monkeypatch):
     """The .mcap's metadata record, with each topic's entry emitted once and its count put in
-    (bags._SegmentCloseDumper), is byte for byte what emitting its content whole gives, and its
-    counts add up to what was written to each topic."""
+    (bags._SegmentCloseDumper), is byte for byte what emitting rosbags' document whole gives,
+    and its counts add up to what was written to each topic."""
+    import io
+
     import yaml
 
+    emitted = []
+    fast = bags._SegmentCloseDumper.dump
+
+    def compare(self, data, stream):  # every document rosbags hands over, emitted both ways
+        mine, plain = io.StringIO(), io.StringIO()
+        fast(self, data, mine)
+        bags._LibyamlDumper.dump(self, data, plain)
+        emitted.append((mine.getvalue(), plain.getvalue(), list(data)))
+        stream.write(mine.getvalue())
+
+    monkeypatch.setattr(bags._SegmentCloseDumper, 'dump', compare)
     store = bags.make_typestore()
     writer = bags.BagWriter(tmp_path / 'bag', 'mcap', split_period_ns=SPLIT_NS)
     written = {'/a': 0, '/b': 0, '/c': 0}
@@ -212,3 +225,5 @@ def test_each_segments_own_metadata_is_the_plain_emission_of_its_counts(tmp_path
         assert doc['message_count'] == sum(e['message_count']
                                            for e in doc['topics_with_message_count'])
     assert counted == written
+    inner = [(m, p) for m, p, keys in emitted if keys != ['rosbag2_bagfile_information']]
+    assert len(inner) == len(files) and all(m == p for m, p in inner)

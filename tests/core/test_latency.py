@@ -7,6 +7,8 @@ import pytest
 
 from mfi_common import latency
 
+pytestmark = pytest.mark.core
+
 
 @pytest.mark.parametrize('n', [1, 2, 99, 100, 101, 1000, 9999])
 def test_summary_quantiles_are_samples_that_bound_their_share(n: int) -> None:
@@ -30,3 +32,18 @@ def test_line_is_read_back() -> None:
     assert latency.parse(text) == {'p50_ms': 2.0, 'p99_ms': 3.5, 'max_ms': 3.5, 'count': 3,
                                    'late': 4}
     assert latency.parse('no such line') is None
+
+
+def test_tracker_answers_each_wingbeat_once_within_its_window() -> None:
+    t = latency.Tracker()
+    for k in range(100):
+        t.sent(k, float(k))
+    t.answered(100, 99.25)  # command 100 answers wingbeat 99
+    t.answered(100, 99.5)  # a repeat: nothing left to answer
+    t.answered(10, 20.0)  # wingbeat 9 fell out of the window (64 kept)
+    t.answered(60, 59.5)  # wingbeat 59 is still in it
+    assert t.latencies_s == [0.25, 0.5]
+    t.forget()  # a new flight
+    t.answered(99, 100.0)
+    assert t.latencies_s == [0.25, 0.5]
+    assert t.summary()['count'] == 2

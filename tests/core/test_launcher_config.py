@@ -8,7 +8,6 @@ from pathlib import Path
 import pytest
 
 from mfi_bringup.launcher import LaunchError, apply_overrides, load_config, node_parameters
-from mfi_bringup.node_params import PACED_RECORDER_NICE
 
 pytestmark = pytest.mark.core
 
@@ -54,12 +53,11 @@ def test_run_settings_reach_the_nodes() -> None:
 
 
 @pytest.mark.parametrize(('sets', 'nice'), [
-    ([], None),  # lockstep: the recorder keeps its weight
-    (['run.mode=paced'], PACED_RECORDER_NICE),  # paced: the round trip goes first
-    (['run.mode=paced', 'record.cpu_nice=3'], 3),  # the scenario's own choice wins
-    (['run.mode=paced', 'run.composition=composed'], None),  # one process for all: untouched
+    ([], None),  # the recorder keeps its weight, lockstep or paced
+    (['run.mode=paced'], None),
+    (['run.mode=paced', 'record.cpu_nice=3'], 3),  # asked for
 ])
-def test_the_recorder_yields_the_cpu_in_paced_mode(sets, nice) -> None:
+def test_the_recorder_yields_the_cpu_only_when_asked(sets, nice) -> None:
     config = apply_overrides(load_config(ROOT / 'scenarios' / 'yaw_90.yaml'), sets)
     params = node_parameters(config, bag=Path('/nonexistent/bag'))
     assert params['recorder'].get('cpu_nice') == nice

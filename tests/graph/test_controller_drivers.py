@@ -74,8 +74,9 @@ def test_bag_replay_driver_paced_reports_the_round_trip(lockstep_run, tmp_path) 
     assert m and lat, log[-2000:]
     published, received = int(m.group(1)), int(m.group(2))
     assert published == WINGBEATS + 1  # the hold and every flown wingbeat of the bag
-    # One latency per wingbeat whose command came: never more than were published or received.
-    assert 1 <= lat['count'] <= min(published, received)
+    # One latency per paced wingbeat whose command came (the hold, before pacing, is not one):
+    # never more than were paced or received.
+    assert 1 <= lat['count'] <= min(published - 1, received)
     assert 0 < lat['p50_ms'] <= lat['p99_ms'] <= lat['max_ms']
 
 

@@ -196,10 +196,40 @@ def test_paced_mode_holds_the_latest_command(tmp_path) -> None:
         stamps = [t for t, _ in data[topic]]
         assert len(stamps) == count, topic
         assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps), topic
-    logs = tmp_path / 'run' / 'logs'
-    # The recorder yields the CPU (mfi_common.cpu_weight), and the plant reports the round trip
-    # of every command that answered a flown wingbeat.
-    assert 'threads at nice 19' in (logs / 'recorder.log').read_text()
-    lat = latency.parse((logs / 'plant.log').read_text())
+    # The plant reports the round trip of every command that answered a flown wingbeat.
+    lat = latency.parse((tmp_path / 'run' / 'logs' / 'plant.log').read_text())
     assert lat is not None and 0 < lat['p50_ms'] <= lat['p99_ms'] <= lat['max_ms']
     assert TEST_WINGBEATS - 1 - lat['late'] <= lat['count'] <= TEST_WINGBEATS
+
+
+@pytest.mark.parametrize('composition', ['separate', 'composed'])
+def test_a_stopped_paced_run_records_every_flown_wingbeat_whole(tmp_path, composition) -> None:
+    """Paced, the plant holds a wingbeat's outputs but the sensors' input back until its command
+    is in; Ctrl-C in the middle of the flight still puts them in the bag for every wingbeat
+    flown (the plant publishes them at its close, before the recorder, last, drains)."""
+    run_dir = tmp_path / 'run'
+    config = small_graph(num_wingbeats=100_000, mode='paced', real_time_factor=1.0,
+                         composition=composition)
+    (tmp_path / 'graph.yaml').write_text(json.dumps(config))
+    log = run_dir / 'logs' / ('plant.log' if composition == 'separate' else 'composed.log')
+    launcher = subprocess.Popen(
+        [sys.executable, str(ROOT / 'scripts' / 'launch.py'), str(tmp_path / 'graph.yaml'),
+         '--run-dir', str(run_dir)], env=isolated_env(), stdout=subprocess.DEVNULL)
+    try:
+        while not (log.exists() and 'the loop is closed' in log.read_text()):
+            assert launcher.poll() is None
+            with __import__('contextlib').suppress(subprocess.TimeoutExpired):
+                launcher.wait(timeout=0.2)
+        with __import__('contextlib').suppress(subprocess.TimeoutExpired):
+            launcher.wait(timeout=1.0)  # about 150 wingbeats in flight
+        launcher.send_signal(signal.SIGINT)
+        assert launcher.wait(timeout=60) == 130
+    finally:
+        if launcher.poll() is None:
+            launcher.kill()
+    data = recorded(run_dir / 'bag')
+    flown = len(data['/mfi/plant/wingbeat']) - 1  # the hold is wingbeat -1
+    assert flown > 10
+    for topic in ('/mfi/truth/state', '/mfi/plant/thorax'):
+        assert len(data[topic]) == flown, topic
+    assert len(data['/clock']) == flown + 1

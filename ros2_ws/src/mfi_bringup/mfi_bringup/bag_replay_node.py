@@ -7,8 +7,9 @@ wingbeat k, byte for byte as recorded. In lockstep mode wingbeat k+1 goes out on
 KinematicCommand with wingbeat_index k+1 has arrived on mfi/command; after the last wingbeat of
 the bag the driver waits for its command too, then ends with done_code 0. A command that does not
 come within `liveness_timeout_s` ends the run with an error naming the silent topic (done_code
-EXIT_LIVENESS). In paced mode the wingbeats go out one per mean wingbeat period of the bag
-divided by `real_time_factor` (a steady-clock timer, as the plant paces) and late commands are
+EXIT_LIVENESS). In paced mode, as the plant's, pacing starts once command 0 has answered the
+first wingbeat (waited for as in lockstep); then the wingbeats go out one per mean wingbeat
+period of the bag divided by `real_time_factor` (a steady-clock timer) and late commands are
 counted, never waited for.
 
 Start-up barrier: the first wingbeat goes out once every sensor publisher has a matched
@@ -27,7 +28,7 @@ Parameters (read-only):
 
 Results (attributes, also logged at the end): commands (received KinematicCommand messages),
 wingbeats_published, late_commands (paced), max_command_difference (None without bag commands),
-latencies_s (paced: per answered wingbeat k, from its readings' publish to the arrival of
+latencies (paced: per answered wingbeat k >= 0, from its readings' publish to the arrival of
 command k + 1 [s, steady clock], the hardware loop's round trip; summarised in the log as the
 plant does, mfi_common.latency).
 """
@@ -168,8 +169,8 @@ class BagReplayNode(Node):
         self.commands: list[Any] = []
         self.wingbeats_published = 0
         self.late_commands = 0
-        self.latencies_s: list[float] = []
-        self._sent_s: dict[int, float] = {}  # paced: wingbeat k -> its publish [s, monotonic]
+        self.latencies = latency.Tracker()  # paced: [s, monotonic]
+        self._pacing = False  # paced, once command 0 has answered the first wingbeat
         self.max_command_difference: float | None = None
         self._next = 0  # index into self.wingbeats of the next wingbeat to publish
         self._awaiting: int | None = None  # command index awaited (lockstep)
@@ -229,7 +230,7 @@ class BagReplayNode(Node):
                 self._fail(EXIT_STARTUP, f'start-up barrier not met within {self.startup_s:g} s: '
                                          f'still waiting for {", ".join(waiting)}')
             return
-        if self.mode == 'lockstep' and self._awaiting is not None and now > self._deadline:
+        if not self._pacing and self._awaiting is not None and now > self._deadline:
             self._fail(EXIT_LIVENESS, f'liveness: no KinematicCommand with wingbeat_index '
                                       f'{self._awaiting} on {self.command_topic} within '
                                       f'{self.liveness_s:g} s (silent topic: '
@@ -254,25 +255,26 @@ class BagReplayNode(Node):
     def _start(self) -> None:
         self._started = True
         self.get_logger().info('start-up barrier met: replay starts')
-        if self.mode == 'lockstep':
-            self._publish_next()
-        else:  # a timer of its own: the supervision tick (TICK_S) would publish in bursts
-            self._publish_next()
-            self._pace_timer = self.create_timer(self._period_s() / self.rtf, self._pace,
-                                                 clock=self._steady)
+        self._publish_next()  # paced too: pacing starts once its command (0) is in, as the plant's
+
+    def _start_pacing(self) -> None:
+        """Paced, command 0 is in: a timer of its own (the supervision tick, TICK_S, would
+        publish in bursts), one wingbeat per period from now."""
+        self._pacing = True
+        self._pace_timer = self.create_timer(self._period_s() / self.rtf, self._pace,
+                                             clock=self._steady)
 
     def _publish_next(self) -> None:
         k, stamp, payloads = self.wingbeats[self._next]
-        if self.mode == 'paced' and self._next > 0:
+        if self._pacing:
             prev_k = self.wingbeats[self._next - 1][0]
             if not any(int(c.wingbeat_index) == prev_k + 1 for c in self.commands[-2:]):
                 self.late_commands += 1
         self._next += 1
         sec, nanosec = divmod(stamp, NS_PER_S)
         self.clock_pub.publish(Clock(clock=Time(sec=sec, nanosec=nanosec)))
-        if self.mode == 'paced':  # the round trip starts with the first reading out
-            self._sent_s[k] = time.monotonic()
-            self._sent_s.pop(k - latency.WINDOW, None)  # never answered: bounded
+        if self._pacing:  # the round trip starts with the first reading out
+            self.latencies.sent(k, time.monotonic())
         for pub, data in zip(self.sensor_pubs, payloads, strict=True):
             pub.publish(data)
         self.wingbeats_published += 1
@@ -280,8 +282,7 @@ class BagReplayNode(Node):
         self._deadline = time.monotonic() + self.liveness_s
 
     def _on_command(self, msg: KinematicCommand) -> None:
-        if (sent := self._sent_s.pop(int(msg.wingbeat_index) - 1, None)) is not None:
-            self.latencies_s.append(time.monotonic() - sent)
+        self.latencies.answered(int(msg.wingbeat_index), time.monotonic())
         self.commands.append(msg)
         recorded = self.bag_commands.get(int(msg.wingbeat_index))
         if self.compare and recorded is not None:
@@ -289,11 +290,13 @@ class BagReplayNode(Node):
                        for f in COMMAND_FIELDS)
             if self.max_command_difference is None or not diff <= self.max_command_difference:
                 self.max_command_difference = diff
-        if self.mode != 'lockstep' or self.done_code is not None:
+        if self.done_code is not None or self._pacing:
             return
         if self._awaiting is not None and int(msg.wingbeat_index) == self._awaiting:
             self._awaiting = None
-            if self._next < len(self.wingbeats):
+            if self.mode == 'paced':
+                self._start_pacing()
+            elif self._next < len(self.wingbeats):
                 self._publish_next()
             else:
                 self._finish()
@@ -304,7 +307,7 @@ class BagReplayNode(Node):
         self.get_logger().info(
             f'end of bag: {self.wingbeats_published} wingbeats published, '
             f'{len(self.commands)} commands received, {self.late_commands} late; {diff}')
-        if (lat := latency.summary(self.latencies_s)) is not None:  # paced; bench_graph reads it
+        if (lat := self.latencies.summary()) is not None:  # paced; bench_graph reads it
             self.get_logger().info(latency.line(lat, self.late_commands))
         self.done_code = 0
 

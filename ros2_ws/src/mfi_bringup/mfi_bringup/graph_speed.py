@@ -30,9 +30,9 @@ from .bare_chain import run_bare, steady_speed
 from .launcher import load_config
 from .launcher import run as launch
 
-__all__ = ['HOVER', 'MEASURES', 'OPEN_LOOP', 'campaign_speed', 'driver_latency',
+__all__ = ['HOVER', 'MEASURES', 'OPEN_LOOP', 'PHASES', 'campaign_speed', 'driver_latency',
            'identify_graph_speed', 'lifecycle', 'lifecycle_run', 'measure', 'paced_latency',
-           'run_graph']
+           'phase_rows', 'run_graph']
 
 MEASURES = ('graph', 'bare', 'composed', 'bare_composed')
 OPEN_LOOP = Path(__file__).resolve().parents[1] / 'scenarios' / 'open_loop.yaml'
@@ -130,6 +130,30 @@ def campaign_speed(n_experiments: int, n_wingbeats: int, jobs: int, out: Path) -
 MANEUVER = Path(__file__).resolve().parents[1] / 'scenarios' / 'yaw_90.yaml'
 #: The plant's log line when the pre-flight hold goes out (mfi_sim.plant_node).
 HOLD = 'published the pre-flight hold'
+#: Per-process phases scripts/bench_graph.py shows (from -> to: mfi_common.phases marks and the
+#: launcher's times).
+PHASES = (('spawned', 'main'), ('main', 'built'), ('built', 'ready'), ('stop requested', 'exit'),
+          ('exit', 'gone'))
+
+
+def phase_rows(procs: dict[str, dict[str, float]]) -> tuple[list[str], float]:
+    """One line per process of a lifecycle result: the PHASES durations [s], then its CPU to
+    `main` and to `built` [s]; and the CPU to `built` of all of them [s]."""
+    nan, total, rows = float('nan'), 0.0, []
+    for name, ph in procs.items():
+        ph = dict(ph)
+        for key in ('built', 'ready', 'cpu built'):  # the marks are 'built <node name>', ...
+            ph.setdefault(key, next((v for k, v in ph.items() if k.startswith(key)), nan))
+        if ph['ready'] != ph['ready']:
+            ph['ready'] = ph['built']  # the plant and the recorder: their own checks
+        cells = [ph.get(b, nan) - ph.get(a, nan) for a, b in PHASES]
+        cpu = [ph.get('cpu main', nan), ph['cpu built']]
+        total += cpu[1]
+        rows.append(f'  {name:10s} ' + ' '.join(f'{c:6.2f}' for c in cells) + ' | '
+                    + ' '.join(f'{c:5.2f}' for c in cpu))
+    return rows, total
+
+
 _PHASE = re.compile(r'^\[phase\] (\d+\.\d+) (.*?)(?: \[cpu=(\d+\.\d+)\])?$')
 
 

@@ -49,7 +49,6 @@ from mfi_common.node_spec import NodeSpec
 
 from . import fastdds_shm
 from .errors import LaunchError, MfiBringupError
-from .node_params import PACED_RECORDER_NICE
 from .scenario import (
     DEFAULT_SPAWN,
     DEFAULT_WINGBEATS,
@@ -143,8 +142,6 @@ def node_parameters(config: dict[str, Any], bag: Path | None) -> dict[str, dict[
         for key in ('size_budget_bytes', 'cpu_nice'):
             if key in record:
                 params[RECORDER][key] = record[key]
-        if run.get('mode') == 'paced' and run.get('composition', 'separate') == 'separate':
-            params[RECORDER].setdefault('cpu_nice', PACED_RECORDER_NICE)
     others = [n for n in params if n != owner]
     p = params[owner]
     p.setdefault('wait_for', others if others else [''])

@@ -50,13 +50,10 @@ RECORDER_PARAMS = (
               'stops with an error.', low=1, high=MAX_SIZE_BUDGET_BYTES),
     ParamSpec('cpu_nice', cpu_weight.MIN_NICE,
               'Lower the CPU weight of this process to this nice value (0: unchanged; '
-              'mfi_common.cpu_weight). The launcher sets it in paced mode.',
+              'mfi_common.cpu_weight); for a paced rig on an otherwise idle machine only: a '
+              'recorder behind its input loses what it has not taken when it is stopped.',
               low=cpu_weight.MIN_NICE, high=cpu_weight.MAX_NICE),
 )
-#: The recorder's nice value in paced mode (mfi_common.cpu_weight): the lowest weight. The round
-#: trip must come back inside a wingbeat; the recorder has the rest of the wingbeat to write
-#: (a paced graph at real time needs about half of a 2-core machine: docs/performance.md).
-PACED_RECORDER_NICE = cpu_weight.MAX_NICE
 
 # -------------------------------------------------------------------------------- bag replay
 #: Default liveness bound [s, wall]: far above a controller's per-wingbeat work (~ms), short

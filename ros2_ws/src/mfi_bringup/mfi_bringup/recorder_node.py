@@ -69,6 +69,10 @@ READY_CHECK_PERIOD_S = 0.05
 #: How often the free disk space is checked [s, wall] (the bag's own size is checked at every
 #: message): the graph records ~17 MB/s at most, far less than the margin kept free per period.
 FREE_SPACE_CHECK_PERIOD_S = 0.5
+#: cpu_nice: the autogroup's change tried again this often [s, wall], so many times: the kernel
+#: allows unprivileged changes once per 100 ms system-wide (mfi_common.cpu_weight), and graphs
+#: started together (a campaign's jobs) take turns; 5 s in all.
+AUTOGROUP_RETRY_S, AUTOGROUP_TRIES = 0.11, 45
 #: Exit status when the bag reached its size budget (or the disk its margin).
 EXIT_OVER_BUDGET = 5
 #: Named profile each stream's publishers offer (qos.py); anything else is per-wingbeat data.
@@ -213,12 +217,26 @@ class RecorderNode(Node):
         self._disk_timer = self.create_timer(FREE_SPACE_CHECK_PERIOD_S, self._check_free_space,
                                              clock=steady)
         self._check_ready()
-        weight = cpu_weight.lower_cpu_weight(p['cpu_nice'])  # its threads exist by now
+        weight, retry = cpu_weight.lower_cpu_weight(p['cpu_nice'])  # its threads exist by now
+        self._nice_tries = 0
+        if retry:  # the kernel's rate limit on autogroup changes: again from a timer
+            weight.append('autogroup: again shortly')
+            self._nice_timer = self.create_timer(
+                AUTOGROUP_RETRY_S, lambda: self._lower_autogroup(p['cpu_nice']), clock=steady)
         self.get_logger().info(
             f'recording {len(names)} topics to {self.output} ({self.storage}, segments of '
             f'{flush_period_s:g} s sim time, wall bound {wall_period_s:g} s, size budget '
             f'{self.budget_text}{"; " + ", ".join(weight) if weight else ""})'
         )
+
+    def _lower_autogroup(self, nice: int) -> None:
+        self._nice_tries += 1
+        done = cpu_weight.lower_autogroup_weight(nice)
+        if done is None and self._nice_tries < AUTOGROUP_TRIES:
+            return
+        self._nice_timer.cancel()
+        self.get_logger().info(done or f'autogroup unchanged: the kernel refused '
+                                       f'{self._nice_tries} times (rate limit)')
 
     # -- size budget
     def _budget(self) -> tuple[int, str]:

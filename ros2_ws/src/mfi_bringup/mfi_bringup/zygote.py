@@ -164,10 +164,11 @@ def preload(module: str, warm_up: str) -> None:
     started first, start_numba). A failure is left to the child: it imports the module again and
     fails in its own log, as an exec'd node would."""
     try:
+        if warm_up:
+            start_numba()  # before the module: its import may load numba's array support
         if module:
             importlib.import_module(module)
         if warm_up:
-            start_numba()
             mod, _, func = warm_up.partition(':')
             getattr(importlib.import_module(mod), func)()
     except Exception:  # the child reports it

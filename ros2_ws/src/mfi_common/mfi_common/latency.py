@@ -19,6 +19,33 @@ LINE_RE = re.compile(r'latency: p50 ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) m
                      r'commands; late (\d+)')
 
 
+class Tracker:
+    """The publish times of the last WINDOW wingbeats, and the latency of each command that
+    answers one (command k + 1 answers wingbeat k; a repeat finds nothing left to answer)."""
+
+    def __init__(self) -> None:
+        self.latencies_s: list[float] = []
+        self._sent_s: dict[int, float] = {}
+
+    def sent(self, index: int, now_s: float) -> None:
+        """Wingbeat `index` went out at `now_s` [s, any steady clock]."""
+        self._sent_s[index] = now_s
+        self._sent_s.pop(index - WINDOW, None)  # never answered: bounded
+
+    def answered(self, index: int, now_s: float) -> None:
+        """Command `index` arrived at `now_s` [s, the same clock]."""
+        sent = self._sent_s.pop(index - 1, None)
+        if sent is not None:
+            self.latencies_s.append(now_s - sent)
+
+    def forget(self) -> None:
+        """A new flight: what is still unanswered is not waited for."""
+        self._sent_s.clear()
+
+    def summary(self) -> dict[str, float] | None:
+        return summary(self.latencies_s)
+
+
 def summary(latencies_s: Sequence[float]) -> dict[str, float] | None:
     """p50, p99 (the sample at rank floor(q n), the empirical quantile that never interpolates),
     max [s] and count of `latencies_s`; None if there are none."""

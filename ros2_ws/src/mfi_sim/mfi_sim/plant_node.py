@@ -1,9 +1,11 @@
 """The plant node: owns sim time and flies the simulated MFI one wingbeat at a time.
 
 Per wingbeat k it applies the KinematicCommand with wingbeat_index k, integrates the plant core
-(mfi_sim.plant), then publishes /clock (end of wingbeat k), the PlantWingbeat samples the sensors
-need, the ThoraxWingbeat inputs and wing angles, and the truth (TruthState, pose, twist). When to
-fly which wingbeat (lockstep or paced, the pre-flight hold, liveness) is mfi_sim.stepping's call.
+(mfi_sim.plant), then publishes the PlantWingbeat samples the sensors need, and then the rest:
+/clock (end of wingbeat k), the ThoraxWingbeat inputs and wing angles, and the truth (TruthState,
+pose, twist). In paced mode the rest waits until command k + 1 is in (the round trip first:
+docs/interfaces.md, timing contract 7). When to fly which wingbeat (lockstep or paced, the
+pre-flight hold, liveness) is mfi_sim.stepping's call.
 See docs/interfaces.md for the whole contract.
 """
 
@@ -43,6 +45,9 @@ EXIT_LIVENESS = 3
 WATCH_PERIOD_S = 0.05
 #: Bound on waiting for the last messages to be acknowledged before exiting [s].
 FINAL_ACK_TIMEOUT_S = 5.0
+#: The same at a stop [s]: the launcher stops the recorder last, so it is there; a subscriber
+#: that is gone already must not hold the stop up (its target: 0.5 s in all, issue 12 item 2).
+STOP_ACK_TIMEOUT_S = 0.2
 #: The hover orbit's start rate per plant configuration: a few wingbeats simulated, once.
 orbit_rate_offset = functools.cache(hover_rate_offset)
 #: 6-DOF: the hover orbit's start rate and velocity (mfi_sim.trim.hover_orbit), once.
@@ -253,8 +258,13 @@ class PlantNode(Node):
 
     def close(self) -> None:
         """At the teardown (mfi_common.ros.runner): a paced run stopped before the last command
-        came still publishes that wingbeat's held-back outputs."""
+        came still publishes that wingbeat's held-back outputs, and waits (bounded) for them to
+        be acknowledged, as at the end of a run."""
+        if self._rest is None:
+            return
         self._flush_rest()
+        for pub in (self.clock_pub, self.thorax_pub, self.truth_pub):
+            pub.wait_for_all_acked(rclpy.duration.Duration(seconds=STOP_ACK_TIMEOUT_S))
 
     def _desired(self, cmd: command.KinematicCommand) -> np.ndarray:
         """Eq. 11 target angles at the samples (n, wing, (phi, varphi)) [rad]."""

@@ -212,7 +212,6 @@ class _Run:
     upstream: dict[str, int] = field(default_factory=dict)  # latest index seen per sensor topic
     marks: dict[int, float | None] = field(default_factory=dict)  # speed marks [s]
     ended_s: float | None = None  # when the flight ended, waiting for a reset (flights)
-    published_s: dict[int, float] = field(default_factory=dict)  # paced: wingbeat -> publish
     stale: int | None = None  # the previous flight's closing command, if it has not come
 
 
@@ -229,7 +228,7 @@ class Stepper(Generic[C]):
         self.stats = {'commands': 0, 'rejected': 0, 'out_of_order': 0, 'repeats': 0, 'late': 0,
                       'hold_retries': 0, 'reasks': 0, 'stale': 0, 'watches': 0}
         self.flights_done = 0  # flights complete
-        self.latencies_s: list[float] = []  # paced: command k + 1 after wingbeat k's publish
+        self.latencies = latency.Tracker()  # paced: command k + 1 after wingbeat k's publish
         self.run = self._new_run()
 
     @property
@@ -312,9 +311,8 @@ class Stepper(Generic[C]):
         if self.done:
             return []
         if self.config.mode == 'paced':
-            sent = run.published_s.pop(index - 1, None)
-            if now_s is not None and sent is not None and index not in run.pending:
-                self.latencies_s.append(now_s - sent)
+            if now_s is not None:
+                self.latencies.answered(index, now_s)
             run.pending[index] = command
             return []
         if index < run.expected or run.ended_s is not None:
@@ -346,8 +344,7 @@ class Stepper(Generic[C]):
         """Wingbeat `index` is out: the loop moved at `now_s`."""
         self.run.progress_s = now_s
         if self.config.mode == 'paced':
-            self.run.published_s[index] = now_s
-            self.run.published_s.pop(index - latency.WINDOW, None)  # never answered: bounded
+            self.latencies.sent(index, now_s)
         if index in self.run.marks:
             self.run.marks[index] = now_s
 
@@ -363,6 +360,7 @@ class Stepper(Generic[C]):
         out: list[Decision] = [Watch(on=False)] if old.watching else []
         n = self.config.num_wingbeats
         self.run = self._new_run()
+        self.latencies.forget()
         if (self.config.num_flights > 1 and old.ended_s is None and n and old.expected == n
                 and self.flights_done + 1 < self.config.num_flights):
             self.flights_done += 1
@@ -376,7 +374,7 @@ class Stepper(Generic[C]):
     def latency(self) -> dict[str, float] | None:
         """Paced: the commands' latency from their wingbeat's publish [s]: p50, p99, max, count;
         None before any."""
-        return latency.summary(self.latencies_s)
+        return self.latencies.summary()
 
     def speed(self) -> tuple[float, float] | None:
         """Wingbeats per second from wingbeat 0 to the last one flown, and over the second half

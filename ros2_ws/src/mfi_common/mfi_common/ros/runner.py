@@ -234,8 +234,8 @@ def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None
 
     A ValueError while building (a bad parameter) is reported with `label` and exits with
     EXIT_CONFIG_ERROR before anything runs; one raised while spinning is a crash (spin_nodes,
-    EXIT_CRASH). Nodes with a `close()` have it called before
-    destroy_node (the recorder drains its queues and closes its bag there), on a valid context.
+    EXIT_CRASH). Nodes with a `close()` have it called, in build order, before any is destroyed
+    (the recorder, built last, drains its queues and closes its bag there), on a valid context.
     `exit_process`: end the process with the status after the teardown (see the module
     docstring, "Fast stop"), except after a configuration error; only for a process's entry
     point.
@@ -269,11 +269,14 @@ def run_nodes(factories: list[Callable[[], Node]], args: list[str] | None = None
         arm_stop_watchdog()
         if stop.requested and nodes:
             nodes[0].get_logger().info(f'{signal.Signals(stop.signum).name}: stopping')
-        for node in reversed(nodes):
+        # close() in build order, so that what a node still publishes at its close (the paced
+        # plant's last outputs) reaches a recorder built after it, which drains at its own.
+        for node in nodes:
             close = getattr(node, 'close', None)
             if close is not None:
                 close()
                 mark(f'closed {node.get_name()}')
+        for node in reversed(nodes):
             node.destroy_node()
         mark('nodes destroyed')
         rclpy.try_shutdown()
