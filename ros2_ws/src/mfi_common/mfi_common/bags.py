@@ -93,7 +93,7 @@ class _SegmentCloseDumper(_LibyamlDumper):
     type, QoS and hash, which never change) emitted once and its count put in: the same text,
     most of the other 3%."""
 
-    _entries: ClassVar[dict[str, str]] = {}
+    _entries: ClassVar[_TopicEntryTexts | None] = None
 
     def dump(self, data: Any, stream: Any) -> None:
         if isinstance(data, dict) and list(data) == ['rosbag2_bagfile_information']:
@@ -105,18 +105,32 @@ class _SegmentCloseDumper(_LibyamlDumper):
         # A block list under a key at indent 0: its items at indent 0 (libyaml's indentless
         # sequence), so each item's text stands as emitted alone.
         text = _yaml_text({**data, 'topics_with_message_count': _TOPICS_SLOT})
-        items = ''.join(self._entry(e) for e in entries)
+        cls = type(self)
+        texts = cls._entries = cls._entries or _TopicEntryTexts('')
+        items = ''.join(texts.text(repr(e['topic_metadata']), lambda e=e: e['topic_metadata'],
+                                   e['message_count']) for e in entries)
         stream.write(text.replace(f'topics_with_message_count: {_TOPICS_SLOT}\n',
                                   f'topics_with_message_count:\n{items}'))
 
-    def _entry(self, entry: dict[str, Any]) -> str:
-        meta = entry['topic_metadata']
-        key = repr(meta)
-        text = self._entries.get(key)
+
+class _TopicEntryTexts:
+    """Emitted items of a metadata document's topics_with_message_count list: each topic's
+    metadata (name, type, QoS profiles, hash: they never change) emitted once per key, its
+    message count put in at every use; `indent`: the list's item indent (libyaml emits a block
+    list under a key at the key's own indent). Most of the YAML per closed segment was these
+    entries (docs/performance.md)."""
+
+    def __init__(self, indent: str) -> None:
+        self._indent = indent
+        self._texts: dict[str, str] = {}
+
+    def text(self, key: str, metadata: Any, count: int) -> str:
+        """The item of the topic `key`; `metadata()` builds its topic_metadata when first seen."""
+        text = self._texts.get(key)
         if text is None:
-            text = self._entries[key] = _yaml_text(
-                [{'topic_metadata': meta, 'message_count': _COUNT_SLOT}])
-        return text.replace(_COUNT_SLOT, str(int(entry['message_count'])))
+            text = self._texts[key] = _indent(_yaml_text(
+                [{'topic_metadata': metadata(), 'message_count': _COUNT_SLOT}]), self._indent)
+        return text.replace(_COUNT_SLOT, str(int(count)))
 
 
 class _QosDumper(_LibyamlDumper):
@@ -316,7 +330,7 @@ class BagWriter:
         self.topics: dict[str, _Topic] = {}
         self.segments: list[_Segment] = []
         self._segment_yaml: list[tuple[str, str]] = []  # emitted list entries, per segment
-        self._topic_text: dict[str, str] = {}  # emitted topic entries (_topic_yaml)
+        self._topic_texts = _TopicEntryTexts('  ')  # emitted topic entries, under the key
         self._open: dict[int, _OpenSegment] = {}  # grid period -> open segment
         self._opened = 0  # segments opened so far (names the temporary folders)
         self._closed = False
@@ -484,20 +498,11 @@ class BagWriter:
                 .replace(f'  files: {_FILES_SLOT}\n', f'  files:\n{files}'))
         if not topic_list:
             return text
-        entries = ''.join(self._topic_yaml(t).replace(_COUNT_SLOT, str(int(t.count)))
-                          for t in topic_list)
+        entries = ''.join(self._topic_texts.text(
+            t.name, lambda t=t: _topic_entry(t, self._type_hash, None)['topic_metadata'], t.count)
+            for t in topic_list)
         return text.replace(f'  topics_with_message_count: {_TOPICS_SLOT}\n',
                             f'  topics_with_message_count:\n{entries}')
-
-    def _topic_yaml(self, t: _Topic) -> str:
-        """A topic's emitted list entry (its QoS profiles and hash do not change), with the
-        message count as _COUNT_SLOT: the 16 topics' QoS made most of the YAML left per closed
-        segment (docs/performance.md)."""
-        text = self._topic_text.get(t.name)
-        if text is None:
-            text = self._topic_text[t.name] = _indent(_yaml_text(
-                [_topic_entry(t, self._type_hash, _COUNT_SLOT)]))
-        return text
 
     def _write_metadata(self) -> None:
         text = self._metadata_text()

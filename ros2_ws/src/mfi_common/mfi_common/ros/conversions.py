@@ -206,6 +206,11 @@ _CDR_STAMP = struct.Struct('<iII')  # header.stamp sec, nanosec; frame_id length
 _CDR_SCALARS = struct.Struct('<qddI')  # wingbeat_index, frequency_hz, wingbeat_start_s, n
 _CDR_COUNT = struct.Struct('<I')
 _CDR_MEANS = struct.Struct('<6d')  # mean_euler, mean_angular_velocity (read: their bytes exist)
+#: Body offset of frame_id's characters (after the stamp and its length) and of its length.
+_CDR_FRAME_CHARS = _CDR_STAMP.size
+_CDR_FRAME_LEN = _CDR_FRAME_CHARS - _CDR_COUNT.size
+#: Bytes per float64 [-].
+_F64 = 8
 #: The float64 sequences of PlantWingbeat, in field order.
 _CDR_SEQUENCES = ('sample_time_s', 'rotation', 'angular_velocity', 'position', 'velocity')
 _EMPTY = np.empty(0)
@@ -225,7 +230,7 @@ def _cdr_wingbeat_fields(data: bytes) -> tuple:
     size = len(data)
     try:
         sec, nanosec, frame_len = _CDR_STAMP.unpack_from(data, _CDR_BODY)
-        rel = _align8(12 + frame_len)  # the body offset after the stamp and frame_id
+        rel = _align8(_CDR_FRAME_CHARS + frame_len)  # the body offset after the frame_id
         index, frequency_hz, start_s, n = _CDR_SCALARS.unpack_from(data, _CDR_BODY + rel)
         rel += _CDR_SCALARS.size
         arrays = []
@@ -236,11 +241,11 @@ def _cdr_wingbeat_fields(data: bytes) -> tuple:
             if count:
                 rel = _align8(rel)
                 first = rel if first is None else first
-                if _CDR_BODY + rel + 8 * count > size:
+                if _CDR_BODY + rel + _F64 * count > size:
                     raise MessageError(f'PlantWingbeat CDR truncated: {name} has {count} '
                                        f'entries, past the end of {size} bytes')
                 arrays.append(np.frombuffer(data, np.float64, count, _CDR_BODY + rel))
-                rel += 8 * count
+                rel += _F64 * count
             else:
                 arrays.append(_EMPTY)
         _CDR_MEANS.unpack_from(data, _CDR_BODY + _align8(rel))
@@ -258,7 +263,7 @@ def _cdr_fields_checked(data: bytes) -> tuple[tuple, bool]:
     fields, first, end = _cdr_wingbeat_fields(data)
     if first is None:
         return fields, False
-    span = np.frombuffer(data, np.float64, (end - first) // 8, _CDR_BODY + first)
+    span = np.frombuffer(data, np.float64, (end - first) // _F64, _CDR_BODY + first)
     return fields, math.isfinite(float(span.sum()))
 
 
@@ -275,8 +280,8 @@ def wingbeat_index_from_cdr(data: bytes) -> int | None:
     if data[:2] != CDR_LE:
         return None
     try:
-        (frame_len,) = _CDR_COUNT.unpack_from(data, _CDR_BODY + 8)
-        return _CDR_SCALARS.unpack_from(data, _CDR_BODY + _align8(12 + frame_len))[0]
+        (frame_len,) = _CDR_COUNT.unpack_from(data, _CDR_BODY + _CDR_FRAME_LEN)
+        return _CDR_SCALARS.unpack_from(data, _CDR_BODY + _align8(_CDR_FRAME_CHARS + frame_len))[0]
     except struct.error:
         return None
 
