@@ -33,18 +33,22 @@ def lockstep_run(tmp_path_factory):
     return result
 
 
-def test_bag_replay_driver_gets_the_same_commands(lockstep_run, tmp_path) -> None:
-    config = {
-        'run': {'name': 'replay', 'wall_timeout_s': 240.0},
+def _replay_graph(bag, name: str, **parameters) -> dict:
+    """The bag-replay driver and the yaw maneuver's controller, nothing else."""
+    return {
+        'run': {'name': name, 'wall_timeout_s': 240.0},
         'record': False,
         'nodes': {
             'replay': {'package': 'mfi_bringup', 'executable': 'bag_replay_node',
-                       'parameters': {'bag': str(lockstep_run.bag)}},
+                       'parameters': {'bag': str(bag), **parameters}},
             'controller': copy.deepcopy(_yaw_graph()['nodes']['controller']),
         },
         'setpoint': _yaw_graph()['setpoint'],
     }
-    result = fly(config, tmp_path / 'run')
+
+
+def test_bag_replay_driver_gets_the_same_commands(lockstep_run, tmp_path) -> None:
+    result = fly(_replay_graph(lockstep_run.bag, 'replay'), tmp_path / 'run')
     assert result.ok, result.reason
     log = (tmp_path / 'run' / 'logs' / 'replay.log').read_text()
     m = re.search(r'(\d+) commands received.*max \|command - bag command\| = (\S+)', log)
@@ -56,17 +60,7 @@ def test_bag_replay_driver_gets_the_same_commands(lockstep_run, tmp_path) -> Non
 def test_bag_replay_driver_paced_reports_the_round_trip(lockstep_run, tmp_path) -> None:
     """Paced, the driver (the hardware loop's stand-in) keeps each wingbeat's round trip, from
     its readings out to the command they asked for, and logs it as the plant does."""
-    config = {
-        'run': {'name': 'replay_paced', 'wall_timeout_s': 240.0},
-        'record': False,
-        'nodes': {
-            'replay': {'package': 'mfi_bringup', 'executable': 'bag_replay_node',
-                       'parameters': {'bag': str(lockstep_run.bag), 'mode': 'paced'}},
-            'controller': copy.deepcopy(_yaw_graph()['nodes']['controller']),
-        },
-        'setpoint': _yaw_graph()['setpoint'],
-    }
-    result = fly(config, tmp_path / 'run')
+    result = fly(_replay_graph(lockstep_run.bag, 'replay_paced', mode='paced'), tmp_path / 'run')
     assert result.ok, result.reason
     log = (tmp_path / 'run' / 'logs' / 'replay.log').read_text()
     m = re.search(r'end of bag: (\d+) wingbeats published, (\d+) commands received', log)

@@ -9,6 +9,10 @@ lockstep flight, which excludes start-up, discovery and JIT warm-up):
 * composed: the real graph in one process (run.composition: composed), recorder included;
 * bare_composed: the bare chain in one process, the floor of composed.
 
+Start-up and stop (:func:`lifecycle`: the maneuver graph's phases, per spawn mode), and paced
+latency at real time: :func:`paced_latency` (the full simulated graph, the plant's round trip)
+and :func:`driver_latency` (the hardware loop: a driver sending the readings, and the LQR).
+
 And for the identification campaign through the graph (scripts/bench_identify.py --graph):
 :func:`campaign_speed` times `fly_graph` for a plan against its floor, the campaign's wingbeats
 at the steady speed of the identification graph (one long flight of scenarios/identify.yaml)
