@@ -35,7 +35,7 @@ from mfi_sim.errors import PlantConfigError
 from mfi_sim.kinematics import desired_angles, g_basis
 from mfi_sim.node_params import PLANT_PARAMS, WIND_PARAMS
 from mfi_sim.params import FlightParams, NumericsParams, PlantConfig, load_plant_config
-from mfi_sim.plant import Plant
+from mfi_sim.plant import Plant, WingbeatResult
 from mfi_sim.stepping import Stepper, SteppingConfig
 from mfi_sim.trim import hover_orbit, hover_rate_offset
 
@@ -233,7 +233,8 @@ class PlantNode(Node):
         if self.mode != 'paced':
             self._flush_rest()
 
-    def _publish_rest(self, k: int, end_ns: int, t_s: np.ndarray, wb, cmd) -> None:
+    def _publish_rest(self, k: int, end_ns: int, t_s: np.ndarray, wb: WingbeatResult,
+                      cmd: command.KinematicCommand) -> None:
         """Wingbeat k's outputs after the sensors' input: /clock, thorax, truth."""
         conv.set_time(self._clock_out.clock, end_ns)
         self.clock_pub.publish(self._clock_out)
