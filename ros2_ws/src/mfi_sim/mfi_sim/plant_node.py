@@ -183,7 +183,8 @@ class PlantNode(Node):
             self.get_logger().warn(f'rejected command ({self.stats["rejected"]} so far): {err}')
             return
         self._do(self.stepper.command(cmd.index, cmd, self._now()))
-        self._flush_rest()  # paced: the round trip is done, the rest of the wingbeat goes out
+        if self._rest is not None and cmd.index > self._rest.args[0]:
+            self._flush_rest()  # paced: command k + 1 is in, the rest of wingbeat k goes out
 
     def _do(self, decisions: list) -> None:
         for d in decisions:
@@ -229,9 +230,10 @@ class PlantNode(Node):
         self.stepper.published(k, flown_s)
         if k == 0:
             self.get_logger().info('flying: command 0 answered the hold (the loop is closed)')
-        self._rest = functools.partial(self._publish_rest, k, self.end_ns, t_s, wb, cmd)
-        if self.mode != 'paced':
-            self._flush_rest()
+        if self.mode == 'paced':  # held back until command k + 1 is in (_on_command)
+            self._rest = functools.partial(self._publish_rest, k, self.end_ns, t_s, wb, cmd)
+        else:
+            self._publish_rest(k, self.end_ns, t_s, wb, cmd)
 
     def _publish_rest(self, k: int, end_ns: int, t_s: np.ndarray, wb: WingbeatResult,
                       cmd: command.KinematicCommand) -> None:
