@@ -146,5 +146,8 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == '__main__':
     with contextlib.suppress(KeyboardInterrupt):
-        raise SystemExit(main())
+        try:
+            raise SystemExit(main())
+        except RuntimeError as err:  # a graph run failed: one line with where its logs are
+            raise SystemExit(f'[bench_graph] {err}') from None
     raise SystemExit(130)

@@ -38,6 +38,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from ruamel.yaml import YAML
 
 from mfi_common import topics
+from mfi_common.bag_storage import FastWriter
 from mfi_common.errors import MfiCommonError
 from mfi_common.timing import NS_PER_S
 
@@ -332,6 +333,8 @@ class BagWriter:
         self._segment_yaml: list[tuple[str, str]] = []  # emitted list entries, per segment
         self._topic_texts = _TopicEntryTexts('  ')  # emitted topic entries, under the key
         self._open: dict[int, _OpenSegment] = {}  # grid period -> open segment
+        self._oldest_open = 0  # min(self._open) while any is open
+        self._open_bytes = 0  # sum of the open segments' `bytes`
         self._opened = 0  # segments opened so far (names the temporary folders)
         self._closed = False
         self._definitions: dict[str, tuple[str, str]] = {}
@@ -360,25 +363,33 @@ class BagWriter:
             raise BagError(f"topic '{topic}' was not added")
         grid = 0 if self.split_period_ns is None else timestamp_ns // self.split_period_ns
         if self._open:
-            grid = max(grid, min(self._open))  # too late for its own segment: the oldest open
-            for old in sorted(g for g in self._open if g <= grid - 2):
-                self._close_segment(old)
+            oldest = self._oldest_open
+            if grid < oldest:
+                grid = oldest  # too late for its own segment: the oldest open
+            elif grid - 2 >= oldest:
+                for old in sorted(g for g in self._open if g <= grid - 2):
+                    self._close_segment(old)
         seg = self._open.get(grid)
         if seg is None:
             seg = self._open[grid] = self._open_segment()
+            self._oldest_open = min(self._open)
         seg.writer.write(seg.conns[topic], timestamp_ns, data)
         seg.pending[topic] += 1
-        seg.bytes += len(data) + MESSAGE_RECORD_BYTES
-        seg.start_ns = min(seg.start_ns, timestamp_ns)
-        seg.end_ns = max(seg.end_ns, timestamp_ns)
+        size = len(data) + MESSAGE_RECORD_BYTES
+        seg.bytes += size
+        self._open_bytes += size
+        if timestamp_ns < seg.start_ns:
+            seg.start_ns = timestamp_ns
+        if timestamp_ns > seg.end_ns:
+            seg.end_ns = timestamp_ns
 
     @property
     def size_bytes(self) -> int:
         """Bytes of the bag: its closed segment files, metadata.yaml and, for each open segment,
         its message records (on disk or still buffered) plus what closing a segment has added so
         far (definitions, index, summary). O(1): the recorder checks it per message."""
-        return self._closed_bytes + self._metadata_bytes + sum(
-            seg.bytes + self._segment_overhead for seg in self._open.values())
+        return (self._closed_bytes + self._metadata_bytes + self._open_bytes
+                + len(self._open) * self._segment_overhead)
 
     @property
     def pending_count(self) -> int:
@@ -411,7 +422,7 @@ class BagWriter:
         self._opened += 1
         if tmp.exists():
             shutil.rmtree(tmp)
-        writer = Writer(tmp, version=BAG_VERSION, storage_plugin=STORAGES[self.storage])
+        writer = FastWriter(tmp, version=BAG_VERSION, storage_plugin=STORAGES[self.storage])
         writer.open()
         seg = _OpenSegment(writer, {}, {})
         for topic in self.topics.values():
@@ -430,6 +441,9 @@ class BagWriter:
 
     def _close_segment(self, grid: int) -> None:
         seg = self._open.pop(grid)
+        self._open_bytes -= seg.bytes
+        if self._open:
+            self._oldest_open = min(self._open)
         writer = seg.writer
         with _fast_rosbags_metadata(_SegmentCloseDumper):
             writer.close()
@@ -552,12 +566,13 @@ def _topic_entry(t: _Topic, type_hash: Any, count: Any) -> dict[str, Any]:
 
 
 def write_metadata(path: Path, text: str) -> None:
-    """Write metadata.yaml text into bag folder `path` atomically (a reader never sees half)."""
+    """Write metadata.yaml text into bag folder `path` atomically (a reader never sees half).
+
+    No fsync: what a killed process wrote stays in the page cache, and the bag's guarantee is
+    against a stopped or killed recorder, not a lost machine (its segment files are not synced
+    either). It took a few ms of wall time per segment, in a composed graph every node's."""
     tmp = path / 'metadata.yaml.tmp'
-    with open(tmp, 'w', encoding='utf8') as out:
-        out.write(text)
-        out.flush()
-        os.fsync(out.fileno())
+    tmp.write_text(text, encoding='utf8')
     os.replace(tmp, path / 'metadata.yaml')
 
 
