@@ -15,7 +15,7 @@ import pytest
 import yaml
 from domain_coordinator import domain_id
 
-from mfi_bringup.launcher import LaunchError, load_config, node_parameters
+from mfi_bringup.launcher import LaunchError, error_line, load_config, node_parameters
 from mfi_bringup.launcher import run as launch_run
 from mfi_bringup.scenario import DEFAULT_WALL_TIMEOUT_S, wall_timeout_s
 
@@ -192,3 +192,31 @@ def test_the_command_line_prints_one_line_and_exits_2(tmp_path) -> None:
     assert proc.returncode == 2
     assert proc.stderr.strip() == "launch.py: initial.rol: unknown key; did you mean 'roll'?"
     assert not proc.stdout and not (tmp_path / 'run').exists()
+
+
+HUNG_SUBJECT = '''\
+import faulthandler, sys, threading, time
+threading.Thread(target=time.sleep, args=(60,), daemon=True).start()  # another thread's stack
+def blocked_here():
+    time.sleep(60)  # BLOCKED
+faulthandler.dump_traceback_later(1, exit=True)
+blocked_here()
+'''
+
+
+def test_a_stop_watchdog_dump_is_reported_as_a_hang_with_its_main_thread(tmp_path) -> None:
+    """The reason line for a node ended by its stop watchdog (mfi_common.ros.runner) names the
+    timeout and the innermost frame of the main thread, read from a real faulthandler dump."""
+    subject = tmp_path / 'subject.py'
+    subject.write_text(HUNG_SUBJECT)
+    log = tmp_path / 'hung.log'
+    with open(log, 'w') as out:
+        code = subprocess.run([sys.executable, str(subject)], stderr=out, timeout=60).returncode
+    assert code == 1
+    line = HUNG_SUBJECT.splitlines().index('    time.sleep(60)  # BLOCKED') + 1
+    assert error_line(log) == (
+        'hung: still running 1 s after the stop request, ended by its stop watchdog; its main '
+        f"thread was in blocked_here (subject.py:{line}); every thread's stack is in its log")
+    plain = tmp_path / 'plain.log'
+    plain.write_text('[INFO] [1.0] [n]: flying\n[ERROR] [2.0] [n]: broken thing\n')
+    assert error_line(plain) == 'broken thing'

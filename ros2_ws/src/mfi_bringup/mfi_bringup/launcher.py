@@ -31,6 +31,7 @@ import contextlib
 import copy
 import json
 import os
+import re
 import select
 import shutil
 import signal
@@ -415,6 +416,9 @@ def error_line(log_file: Path) -> str:
     except OSError:
         return ''
     lines = [ln for ln in lines if ln]
+    hung = watchdog_line(lines)
+    if hung:
+        return hung
     for marker in ('configuration error: ', '[FATAL] ', '[ERROR] '):
         found = [ln for ln in lines if marker in ln]
         if found:
@@ -425,6 +429,36 @@ def error_line(log_file: Path) -> str:
         return next((ln for ln in reversed(lines) if not ln.startswith(('File ', '^', '~'))),
                     '')
     return lines[-1] if lines else ''
+
+
+#: faulthandler's header of a timed dump (mfi_common.ros.runner's stop watchdog): the timeout.
+_WATCHDOG_HEADER = re.compile(r'^Timeout \((\d+):(\d\d):(\d\d)(?:\.\d+)?\)!$')
+#: One frame of a faulthandler dump.
+_DUMP_FRAME = re.compile(r'^File "(?P<file>[^"]+)", line (?P<line>\d+) in (?P<func>\S+)$')
+
+
+def watchdog_line(lines: list[str]) -> str:
+    """For a log that ends in the stop watchdog's dump: one line saying how long the process
+    had, and where its main thread was (the innermost frame of the thread whose stack starts at
+    the module); '' for any other log. The stacks of every thread stay in the log."""
+    starts = [i for i, ln in enumerate(lines) if _WATCHDOG_HEADER.match(ln)]
+    if not starts:
+        return ''
+    h, m, sec = (int(g) for g in _WATCHDOG_HEADER.match(lines[starts[-1]]).groups())
+    where = ''
+    block: list[re.Match] = []
+    for ln in [*lines[starts[-1] + 1:], 'Thread end']:
+        frame = _DUMP_FRAME.match(ln)
+        if frame:
+            block.append(frame)
+            continue
+        if block and block[-1]['func'] in ('<module>', '_run_module_as_main'):
+            top = block[0]
+            where = (f'; its main thread was in {top["func"]} ({Path(top["file"]).name}:'
+                     f'{top["line"]})')
+        block = []
+    return (f'hung: still running {h * 3600 + m * 60 + sec} s after the stop request, ended '
+            f'by its stop watchdog{where}; every thread\'s stack is in its log')
 
 
 def _why(run_dir: Path, name: str, what: str) -> str:
