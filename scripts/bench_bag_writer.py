@@ -29,35 +29,35 @@ from mfi_common.timing import NS_PER_S, WINGBEAT_FREQUENCY_HZ
 #: wingbeat; `scripts/bag.py info`), and of the others (readings, truth, command: 12-308 bytes).
 SAMPLED_BYTES = {topics.PLANT_WINGBEAT: 15_340, topics.THORAX: 10_469}
 OTHER_BYTES = 100
+#: Microseconds per second.
+US_PER_S = 1e6
+#: Defaults: 20 s of flight (40 segments of the default 0.5 s), five rounds for a median.
+DEFAULT_WINGBEATS, DEFAULT_REPEATS = 3000, 5
 
 
 def cpu_per_wingbeat(writer_cls: type[Writer], wingbeats: int, folder: Path) -> float:
     """CPU [us] per wingbeat to write every recorded topic once a wingbeat with `writer_cls`."""
     names = [t for t in DEFAULT_TOPICS if t not in DEFAULT_OPTIONAL]
     payload = {t: bytes(SAMPLED_BYTES.get(t, OTHER_BYTES)) for t in names}
-    bag = bags.BagWriter(folder / writer_cls.__name__, 'mcap',
+    bag = bags.BagWriter(folder / writer_cls.__name__, 'mcap', writer_cls=writer_cls,
                          split_period_ns=round(DEFAULT_FLUSH_PERIOD_S * NS_PER_S))
-    bag_writer_class, bags.FastWriter = bags.FastWriter, writer_cls  # the class BagWriter opens
-    try:
+    for t in names:
+        bag.add_topic(t, bags.type_for_topic(t))
+    period_ns = round(NS_PER_S / WINGBEAT_FREQUENCY_HZ)
+    start = time.process_time()
+    for k in range(wingbeats):
         for t in names:
-            bag.add_topic(t, bags.type_for_topic(t))
-        period_ns = round(NS_PER_S / WINGBEAT_FREQUENCY_HZ)
-        start = time.process_time()
-        for k in range(wingbeats):
-            for t in names:
-                bag.write(t, k * period_ns, payload[t])
-                _ = bag.size_bytes  # the recorder checks its budget after every message
-        spent = time.process_time() - start
-        bag.close()
-    finally:
-        bags.FastWriter = bag_writer_class
-    return spent / wingbeats * 1e6
+            bag.write(t, k * period_ns, payload[t])
+            _ = bag.size_bytes  # the recorder checks its budget after every message
+    spent = time.process_time() - start
+    bag.close()
+    return spent / wingbeats * US_PER_S
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--wingbeats', type=int, default=3000)
-    ap.add_argument('--repeats', type=int, default=5)
+    ap.add_argument('--wingbeats', type=int, default=DEFAULT_WINGBEATS)
+    ap.add_argument('--repeats', type=int, default=DEFAULT_REPEATS)
     a = ap.parse_args(argv)
     samples: dict[type[Writer], list[float]] = {Writer: [], FastWriter: []}
     with tempfile.TemporaryDirectory() as tmp:

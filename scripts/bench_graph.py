@@ -39,6 +39,7 @@ from mfi_bringup.graph_speed import (
     MEASURES,
     OPEN_LOOP,
     PHASES,
+    BenchRunError,
     driver_latency,
     lifecycle,
     measure,
@@ -148,6 +149,6 @@ if __name__ == '__main__':
     with contextlib.suppress(KeyboardInterrupt):
         try:
             raise SystemExit(main())
-        except RuntimeError as err:  # a graph run failed: one line with where its logs are
+        except BenchRunError as err:  # a graph run failed: one line with where its logs are
             raise SystemExit(f'[bench_graph] {err}') from None
     raise SystemExit(130)

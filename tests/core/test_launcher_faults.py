@@ -215,8 +215,13 @@ def test_a_stop_watchdog_dump_is_reported_as_a_hang_with_its_main_thread(tmp_pat
     assert code == 1
     line = HUNG_SUBJECT.splitlines().index('    time.sleep(60)  # BLOCKED') + 1
     assert error_line(log) == (
-        'hung: still running 1 s after the stop request, ended by its stop watchdog; its main '
+        'hung: still running 1 s after it began to stop, ended by its stop watchdog; its main '
         f"thread was in blocked_here (subject.py:{line}); every thread's stack is in its log")
+    with open(log, 'r+') as f:  # an error logged before the stop is kept in the line
+        dump = f.read()
+        f.seek(0)
+        f.write('[ERROR] [1.0] [n]: the cause\n' + dump)
+    assert error_line(log).endswith("stack is in its log; before it: the cause")
     plain = tmp_path / 'plain.log'
     plain.write_text('[INFO] [1.0] [n]: flying\n[ERROR] [2.0] [n]: broken thing\n')
     assert error_line(plain) == 'broken thing'

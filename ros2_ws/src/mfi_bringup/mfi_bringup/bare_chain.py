@@ -42,11 +42,15 @@ BARE_NODES = ('plant', *SENSORS, 'excitation', 'recorder')
 STOP_TIMEOUT_S = 10.0
 
 
+class BenchRunError(RuntimeError):
+    """A benchmark's run failed or left no figure; the message says where its logs are."""
+
+
 def steady_speed(text: str, where: Path) -> float:
-    """The steady speed [wingbeats/s] of a plant's log text (RuntimeError naming ``where``)."""
+    """The steady speed [wingbeats/s] of a plant's log text (BenchRunError naming ``where``)."""
     m = SPEED_RE.search(text)
     if not m:
-        raise RuntimeError(f'no speed line from the plant; see {where}')
+        raise BenchRunError(f'no speed line from the plant; see {where}')
     return float(m.group(2))
 
 
@@ -275,12 +279,12 @@ def run_bare(num_wingbeats: int, log_dir: Path, composed: bool = False) -> float
             while plant.poll() is None:
                 dead = [p for p in procs[1:] if p.poll() is not None]
                 if dead or time.monotonic() > deadline:
-                    raise RuntimeError(f'bare chain failed (a node died or timed out); '
+                    raise BenchRunError(f'bare chain failed (a node died or timed out); '
                                        f'see {log_dir}')
                 with contextlib.suppress(subprocess.TimeoutExpired):
                     plant.wait(timeout=0.1)
             if plant.returncode != 0:
-                raise RuntimeError(f'bare plant exited with status {plant.returncode}; '
+                raise BenchRunError(f'bare plant exited with status {plant.returncode}; '
                                    f'see {log_dir}')
         finally:
             for p in procs:

@@ -30,7 +30,7 @@ from pathlib import Path
 
 from mfi_common import latency
 
-from .bare_chain import run_bare, steady_speed
+from .bare_chain import BenchRunError, run_bare, steady_speed
 from .launcher import load_config
 from .launcher import run as launch
 
@@ -52,7 +52,7 @@ def run_graph(scenario: Path, num_wingbeats: int, run_dir: Path, composed: bool 
         composition='composed' if composed else 'separate')
     result = launch(config, run_dir, log=lambda *a: None)
     if not result.ok:
-        raise RuntimeError(f'graph run failed: {result.reason}; see {run_dir}')
+        raise BenchRunError(f'graph run failed: {result.reason}; see {run_dir}')
     log = run_dir / 'logs' / ('composed.log' if composed else 'plant.log')
     return steady_speed(log.read_text(), run_dir)
 
@@ -109,11 +109,11 @@ def identify_graph_speed(num_wingbeats: int, run_dir: Path) -> tuple[float, floa
     t0 = time.time()
     result = launch(config, run_dir, log=lambda *a: None)
     if not result.ok:
-        raise RuntimeError(f'graph run failed: {result.reason}; see {run_dir}')
+        raise BenchRunError(f'graph run failed: {result.reason}; see {run_dir}')
     text = (Path(run_dir) / 'logs' / 'composed.log').read_text()
     first = log_time(text, FIRST_WINGBEAT)
     if first is None:
-        raise RuntimeError(f'no first-wingbeat line in {run_dir}')
+        raise BenchRunError(f'no first-wingbeat line in {run_dir}')
     return steady_speed(text, Path(run_dir)), first - t0
 
 
@@ -179,7 +179,7 @@ def lifecycle_run(run_dir: Path, scenario: Path = MANEUVER, spawn: str | None = 
     """One 1-wingbeat run of `scenario` with phase marks: launcher start to the hold and to
     wingbeat 0, the stop (wingbeat 0, the last, to every process gone and the bag closed) and
     each process's phases [s from the launcher's start], the zygote's too (run.spawn: zygote;
-    `spawn` None: the scenario's or the default); RuntimeError if it failed or its bag does not
+    `spawn` None: the scenario's or the default); BenchRunError if it failed or its bag does not
     read."""
     import os
 
@@ -194,7 +194,7 @@ def lifecycle_run(run_dir: Path, scenario: Path = MANEUVER, spawn: str | None = 
     env = dict(os.environ, MFI_PHASE_TIMES='1')
     result = launch(config, run_dir, env=env, log=lambda *a: None)
     if not result.ok:
-        raise RuntimeError(f'graph run failed: {result.reason}; see {run_dir}')
+        raise BenchRunError(f'graph run failed: {result.reason}; see {run_dir}')
     summary = bags.bag_summary(result.bag)  # the bag is complete and reads
     timing = json.loads((Path(run_dir) / 'timing.json').read_text())
     t0 = timing['start']
@@ -249,14 +249,14 @@ def paced_latency(num_wingbeats: int, run_dir: Path, scenario: Path = OPEN_LOOP)
                                         real_time_factor=1.0, domain_id='auto')
     result = launch(config, run_dir, log=lambda *a: None)
     if not result.ok:
-        raise RuntimeError(f'graph run failed: {result.reason}; see {run_dir}')
+        raise BenchRunError(f'graph run failed: {result.reason}; see {run_dir}')
     return _latency(Path(run_dir) / 'logs' / 'plant.log', run_dir)
 
 
 def _latency(log: Path, run_dir: Path) -> dict:
     found = latency.parse(log.read_text())
     if found is None:
-        raise RuntimeError(f'no latency line in {log.name}; see {run_dir}')
+        raise BenchRunError(f'no latency line in {log.name}; see {run_dir}')
     return found
 
 
@@ -272,7 +272,7 @@ def driver_latency(num_wingbeats: int, run_dir: Path, scenario: Path = HOVER) ->
                                         domain_id='auto')
     recorded = launch(config, run_dir / 'recorded', log=lambda *a: None)
     if not recorded.ok:
-        raise RuntimeError(f'graph run failed: {recorded.reason}; see {run_dir / "recorded"}')
+        raise BenchRunError(f'graph run failed: {recorded.reason}; see {run_dir / "recorded"}')
     replay = {
         'run': {'name': 'driver_paced', 'domain_id': 'auto'},
         'record': False,
@@ -286,5 +286,5 @@ def driver_latency(num_wingbeats: int, run_dir: Path, scenario: Path = HOVER) ->
     }
     result = launch(replay, run_dir / 'replay', log=lambda *a: None)
     if not result.ok:
-        raise RuntimeError(f'driver run failed: {result.reason}; see {run_dir / "replay"}')
+        raise BenchRunError(f'driver run failed: {result.reason}; see {run_dir / "replay"}')
     return _latency(run_dir / 'replay' / 'logs' / 'driver.log', run_dir / 'replay')

@@ -431,34 +431,43 @@ def error_line(log_file: Path) -> str:
     return lines[-1] if lines else ''
 
 
-#: faulthandler's header of a timed dump (mfi_common.ros.runner's stop watchdog): the timeout.
-_WATCHDOG_HEADER = re.compile(r'^Timeout \((\d+):(\d\d):(\d\d)(?:\.\d+)?\)!$')
+#: faulthandler's header of a timed dump (mfi_common.ros.runner's stop watchdog, armed when a
+#: process begins to stop): the timeout as h:mm:ss[.ffffff].
+_WATCHDOG_HEADER = re.compile(r'^Timeout \((\d+):(\d\d):(\d\d(?:\.\d+)?)\)!$')
 #: One frame of a faulthandler dump.
 _DUMP_FRAME = re.compile(r'^File "(?P<file>[^"]+)", line (?P<line>\d+) in (?P<func>\S+)$')
+#: Outermost frames of a main thread's stack (a script, or `python -m`).
+_MAIN_ENTRY = ('<module>', '_run_module_as_main')
 
 
 def watchdog_line(lines: list[str]) -> str:
-    """For a log that ends in the stop watchdog's dump: one line saying how long the process
-    had, and where its main thread was (the innermost frame of the thread whose stack starts at
-    the module); '' for any other log. The stacks of every thread stay in the log."""
+    """For a log with the stop watchdog's dump (its last one): one line saying how long the
+    process had, where its main thread was (the innermost frame of the stack that starts at the
+    module) and the last ERROR/FATAL line before the dump, if any; '' for any other log. The
+    stacks of every thread stay in the log."""
     starts = [i for i, ln in enumerate(lines) if _WATCHDOG_HEADER.match(ln)]
     if not starts:
         return ''
-    h, m, sec = (int(g) for g in _WATCHDOG_HEADER.match(lines[starts[-1]]).groups())
+    h, m, sec = _WATCHDOG_HEADER.match(lines[starts[-1]]).groups()
+    timeout_s = int(h) * 3600 + int(m) * 60 + float(sec)
     where = ''
-    block: list[re.Match] = []
-    for ln in [*lines[starts[-1] + 1:], 'Thread end']:
+    stacks: list[list[re.Match[str]]] = [[]]
+    for ln in lines[starts[-1] + 1:]:
         frame = _DUMP_FRAME.match(ln)
         if frame:
-            block.append(frame)
-            continue
-        if block and block[-1]['func'] in ('<module>', '_run_module_as_main'):
-            top = block[0]
+            stacks[-1].append(frame)
+        elif stacks[-1]:
+            stacks.append([])  # a thread's header line: its stack follows
+    for stack in stacks:
+        if stack and stack[-1]['func'] in _MAIN_ENTRY:
+            top = stack[0]
             where = (f'; its main thread was in {top["func"]} ({Path(top["file"]).name}:'
                      f'{top["line"]})')
-        block = []
-    return (f'hung: still running {h * 3600 + m * 60 + sec} s after the stop request, ended '
-            f'by its stop watchdog{where}; every thread\'s stack is in its log')
+    errors = [ln.split(']: ', 1)[-1] for ln in lines[:starts[-1]]
+              if '[ERROR] ' in ln or '[FATAL] ' in ln]
+    before = f'; before it: {errors[-1]}' if errors else ''
+    return (f'hung: still running {timeout_s:g} s after it began to stop, ended by its stop '
+            f"watchdog{where}; every thread's stack is in its log{before}")
 
 
 def _why(run_dir: Path, name: str, what: str) -> str:

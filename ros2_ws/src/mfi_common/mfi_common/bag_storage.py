@@ -23,14 +23,17 @@ import importlib.metadata
 import itertools
 import struct
 from collections import defaultdict
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from io import BytesIO
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 from rosbags.interfaces import Connection
 from rosbags.rosbag2 import CompressionMode, StoragePlugin, Writer, storage_mcap
 from rosbags.rosbag2.storage_mcap import McapWriter, PendingChunk
 from rosbags.rosbag2.writer import WriterError
+
+if TYPE_CHECKING:
+    from rosbags.rosbag2.writer import StorageWriter
 
 #: MCAP opcode of a Message record (MCAP specification, "Message").
 MCAP_MESSAGE_OPCODE = 0x05
@@ -38,8 +41,12 @@ MCAP_MESSAGE_OPCODE = 0x05
 #: record: channel id (uint16), sequence (uint32), log time and publish time (uint64 ns each);
 #: little endian, no padding.
 _MESSAGE_HEAD = struct.Struct('<BQHIQQ')
+#: MCAP record header: opcode (uint8), record length (uint64).
+_RECORD_HEAD = struct.Struct('<BQ')
+#: Bytes a Message record adds to its payload (opcode, length, then the fields below: 31).
+MESSAGE_RECORD_BYTES = _MESSAGE_HEAD.size
 #: Record length less the payload [bytes]: channel id, sequence, log and publish times.
-_MESSAGE_FIELDS_BYTES = 2 + 4 + 8 + 8
+_MESSAGE_FIELDS_BYTES = _MESSAGE_HEAD.size - _RECORD_HEAD.size
 #: MCAP opcodes of the Chunk and Message Index records.
 MCAP_CHUNK_OPCODE, MCAP_MESSAGE_INDEX_OPCODE = 0x06, 0x07
 #: Chunk record before its compression name: start and end times, uncompressed size (uint64),
@@ -48,11 +55,13 @@ _CHUNK_HEAD = struct.Struct('<QQQI')
 #: Message Index record before its entries: channel id (uint16), entries' length (uint32).
 _INDEX_HEAD = struct.Struct('<HI')
 #: One Message Index entry: log time, offset in the chunk (uint64 each).
-_INDEX_ENTRY_BYTES = 16
+_INDEX_ENTRY_BYTES = struct.calcsize('<QQ')
 #: Chunk Index record, fixed part: start, end, chunk start offset, chunk length (uint64 each).
 _CHUNK_INDEX_HEAD = struct.Struct('<QQQQ')
-#: MCAP record header: opcode (uint8), record length (uint64).
-_RECORD_HEAD = struct.Struct('<BQ')
+#: One Chunk Index entry: channel id (uint16), offset of its Message Index record (uint64).
+_CHUNK_INDEX_ENTRY = struct.Struct('<HQ')
+#: Chunk Index record's tail: compressed and uncompressed sizes (uint64 each).
+_CHUNK_SIZES = struct.Struct('<QQ')
 #: A chunk is closed once it holds more than this [bytes] (rosbags' McapWriter: 2**20).
 CHUNK_BYTES = 2**20
 
@@ -62,6 +71,7 @@ class FastMcapWriter(McapWriter):
 
     def write(self, connection: Connection, timestamp: int, data: bytes | memoryview) -> None:
         """Write one message (as McapWriter.write: sequence 0, log time = publish time)."""
+        size = data.nbytes if isinstance(data, memoryview) else len(data)  # bytes, not items
         if timestamp < self.message_start_time:
             self.message_start_time = timestamp
         if timestamp > self.message_end_time:
@@ -75,7 +85,7 @@ class FastMcapWriter(McapWriter):
             chunk.message_end_time = timestamp
         bio = chunk.bio
         chunk.msgs[cid].append((timestamp, bio.tell()))
-        bio.write(_MESSAGE_HEAD.pack(MCAP_MESSAGE_OPCODE, _MESSAGE_FIELDS_BYTES + len(data), cid,
+        bio.write(_MESSAGE_HEAD.pack(MCAP_MESSAGE_OPCODE, _MESSAGE_FIELDS_BYTES + size, cid,
                                      0, timestamp, timestamp))
         bio.write(data)
         if bio.tell() > CHUNK_BYTES:
@@ -109,16 +119,16 @@ class FastMcapWriter(McapWriter):
         summary = BytesIO()
         summary.write(_CHUNK_INDEX_HEAD.pack(chunk.message_start_time, chunk.message_end_time,
                                              chunk_start, chunk_end - chunk_start))
-        summary.write((len(offsets) * 10).to_bytes(4, 'little'))
+        summary.write((len(offsets) * _CHUNK_INDEX_ENTRY.size).to_bytes(4, 'little'))
         for cid, offset in offsets:
-            summary.write(struct.pack('<HQ', cid, offset))
+            summary.write(_CHUNK_INDEX_ENTRY.pack(cid, offset))
         summary.write((out.tell() - chunk_end).to_bytes(8, 'little'))
         summary.write(len(name).to_bytes(4, 'little'))
         summary.write(name)
-        summary.write(struct.pack('<QQ', len(compressed), len(body)))
+        summary.write(_CHUNK_SIZES.pack(len(compressed), len(body)))
         self.chunks.append(summary)
 
-        self.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
+        self.chunk = PendingChunk(storage_mcap.MAXSIZE, 0, BytesIO(), defaultdict(list))
 
 
 @contextlib.contextmanager
@@ -139,9 +149,10 @@ _version = functools.cache(importlib.metadata.version)
 
 class FastWriter(Writer):
     """rosbags' Writer with FastMcapWriter as its MCAP storage and a per-message `write` that
-    checks the connection by its owner (one this writer's `add_connection` returned)."""
+    checks the connection by identity (one this writer's `add_connection` returned)."""
 
-    STORAGE_PLUGINS: ClassVar = {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: FastMcapWriter}
+    STORAGE_PLUGINS: ClassVar[Mapping[StoragePlugin, type[StorageWriter]]] = {
+        **Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: FastMcapWriter}
 
     def open(self) -> None:
         """As Writer.open, with rosbags' version looked up once per process."""
@@ -153,7 +164,8 @@ class FastWriter(Writer):
         storage = self.storage
         if not storage:
             raise WriterError('Bag was not opened.')
-        if connection.owner is not self:
+        known = self.connections
+        if not (0 < connection.id <= len(known) and known[connection.id - 1] is connection):
             raise WriterError(f'Tried to write to unknown connection {connection!r}.')
         if self.compression_mode == CompressionMode.MESSAGE:
             super().write(connection, timestamp, data)  # compresses each message first

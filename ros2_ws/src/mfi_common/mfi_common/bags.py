@@ -37,7 +37,7 @@ from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from ruamel.yaml import YAML
 
-from mfi_common import topics
+from mfi_common import bag_storage, topics
 from mfi_common.bag_storage import FastWriter
 from mfi_common.errors import MfiCommonError
 from mfi_common.timing import NS_PER_S
@@ -57,7 +57,7 @@ STORAGE_SUFFIX: Mapping[str, str] = {'mcap': '.mcap', 'sqlite3': '.db3'}
 CDR_HEADER_BYTES = 4
 #: Bytes a message record adds to its payload in a segment file: the MCAP record's opcode and
 #: length (9) and its channel id, sequence, log and publish times (22); sqlite3 rows are close.
-MESSAGE_RECORD_BYTES = 31
+MESSAGE_RECORD_BYTES = bag_storage.MESSAGE_RECORD_BYTES
 #: Representation ids of little- and big-endian plain CDR (the first two bytes of a payload).
 CDR_LE, CDR_BE = b'\x00\x01', b'\x00\x00'
 
@@ -305,6 +305,9 @@ class BagWriter:
         `close()`.
     typestore
         Typestore with our types (default `make_typestore()`).
+    writer_cls
+        rosbags Writer class each segment is written with (default FastWriter: the same files,
+        cheaper per message; scripts/bench_bag_writer.py compares the two).
     """
 
     def __init__(
@@ -314,6 +317,7 @@ class BagWriter:
         *,
         split_period_ns: int | None = None,
         typestore: Any = None,
+        writer_cls: type[Writer] = FastWriter,
     ) -> None:
         if storage not in STORAGES:
             raise BagError(f"storage '{storage}' is not one of {list(STORAGES)}")
@@ -328,6 +332,7 @@ class BagWriter:
         self.storage = storage
         self.split_period_ns = split_period_ns
         self.typestore = typestore or make_typestore()
+        self._writer_cls = writer_cls
         self.topics: dict[str, _Topic] = {}
         self.segments: list[_Segment] = []
         self._segment_yaml: list[tuple[str, str]] = []  # emitted list entries, per segment
@@ -375,7 +380,7 @@ class BagWriter:
             self._oldest_open = min(self._open)
         seg.writer.write(seg.conns[topic], timestamp_ns, data)
         seg.pending[topic] += 1
-        size = len(data) + MESSAGE_RECORD_BYTES
+        size = (data.nbytes if isinstance(data, memoryview) else len(data)) + MESSAGE_RECORD_BYTES
         seg.bytes += size
         self._open_bytes += size
         if timestamp_ns < seg.start_ns:
@@ -422,7 +427,8 @@ class BagWriter:
         self._opened += 1
         if tmp.exists():
             shutil.rmtree(tmp)
-        writer = FastWriter(tmp, version=BAG_VERSION, storage_plugin=STORAGES[self.storage])
+        writer = self._writer_cls(tmp, version=BAG_VERSION,
+                                  storage_plugin=STORAGES[self.storage])
         writer.open()
         seg = _OpenSegment(writer, {}, {})
         for topic in self.topics.values():
