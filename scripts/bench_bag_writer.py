@@ -18,6 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import _stack_env  # noqa: F401 (first: runs this script inside scripts/env.sh)
 from rosbags.rosbag2 import Writer
 
 from mfi_bringup.node_params import DEFAULT_FLUSH_PERIOD_S, DEFAULT_OPTIONAL, DEFAULT_TOPICS
