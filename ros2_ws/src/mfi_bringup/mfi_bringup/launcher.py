@@ -419,16 +419,24 @@ def error_line(log_file: Path) -> str:
     hung = watchdog_line(lines)
     if hung:
         return hung
+    logged = _logged_error(lines)
+    if logged:
+        return logged
+    if any(ln.startswith('Traceback') for ln in lines):
+        return next((ln for ln in reversed(lines) if not ln.startswith(('File ', '^', '~'))),
+                    '')
+    return lines[-1] if lines else ''
+
+
+def _logged_error(lines: list[str]) -> str:
+    """The message of the last configuration error, else FATAL, else ERROR line; or ''."""
     for marker in ('configuration error: ', '[FATAL] ', '[ERROR] '):
         found = [ln for ln in lines if marker in ln]
         if found:
             line = found[-1]
             return line.split(']: ', 1)[-1] if marker.startswith('[') else \
                 line.split(marker, 1)[1]
-    if any(ln.startswith('Traceback') for ln in lines):
-        return next((ln for ln in reversed(lines) if not ln.startswith(('File ', '^', '~'))),
-                    '')
-    return lines[-1] if lines else ''
+    return ''
 
 
 #: faulthandler's header of a timed dump (mfi_common.ros.runner's stop watchdog, armed when a
@@ -443,8 +451,8 @@ _MAIN_ENTRY = ('<module>', '_run_module_as_main')
 def watchdog_line(lines: list[str]) -> str:
     """For a log with the stop watchdog's dump (its last one): one line saying how long the
     process had, where its main thread was (the innermost frame of the stack that starts at the
-    module) and the last ERROR/FATAL line before the dump, if any; '' for any other log. The
-    stacks of every thread stay in the log."""
+    module) and the error logged before the dump, if any (as error_line finds one); '' for any
+    other log. The stacks of every thread stay in the log."""
     starts = [i for i, ln in enumerate(lines) if _WATCHDOG_HEADER.match(ln)]
     if not starts:
         return ''
@@ -463,9 +471,8 @@ def watchdog_line(lines: list[str]) -> str:
             top = stack[0]
             where = (f'; its main thread was in {top["func"]} ({Path(top["file"]).name}:'
                      f'{top["line"]})')
-    errors = [ln.split(']: ', 1)[-1] for ln in lines[:starts[-1]]
-              if '[ERROR] ' in ln or '[FATAL] ' in ln]
-    before = f'; before it: {errors[-1]}' if errors else ''
+    logged = _logged_error(lines[:starts[-1]])
+    before = f'; before it: {logged}' if logged else ''
     return (f'hung: still running {timeout_s:g} s after it began to stop, ended by its stop '
             f"watchdog{where}; every thread's stack is in its log{before}")
 

@@ -66,12 +66,17 @@ _CHUNK_SIZES = struct.Struct('<QQ')
 CHUNK_BYTES = 2**20
 
 
+def payload_bytes(data: bytes | memoryview) -> int:
+    """A payload's length in bytes (a memoryview's len counts its items, which may be wider)."""
+    return data.nbytes if isinstance(data, memoryview) else len(data)
+
+
 class FastMcapWriter(McapWriter):
     """McapWriter whose `write` emits each Message record with one packed header."""
 
     def write(self, connection: Connection, timestamp: int, data: bytes | memoryview) -> None:
         """Write one message (as McapWriter.write: sequence 0, log time = publish time)."""
-        size = data.nbytes if isinstance(data, memoryview) else len(data)  # bytes, not items
+        size = payload_bytes(data)
         if timestamp < self.message_start_time:
             self.message_start_time = timestamp
         if timestamp > self.message_end_time:

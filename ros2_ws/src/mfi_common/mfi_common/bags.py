@@ -380,7 +380,7 @@ class BagWriter:
             self._oldest_open = min(self._open)
         seg.writer.write(seg.conns[topic], timestamp_ns, data)
         seg.pending[topic] += 1
-        size = (data.nbytes if isinstance(data, memoryview) else len(data)) + MESSAGE_RECORD_BYTES
+        size = bag_storage.payload_bytes(data) + MESSAGE_RECORD_BYTES
         seg.bytes += size
         self._open_bytes += size
         if timestamp_ns < seg.start_ns:
