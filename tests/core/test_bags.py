@@ -227,3 +227,29 @@ def test_each_segments_own_metadata_is_the_plain_emission_of_its_counts(tmp_path
     assert counted == written
     inner = [(m, p) for m, p, keys in emitted if keys != ['rosbag2_bagfile_information']]
     assert len(inner) == len(files) and all(m == p for m, p in inner)
+
+
+# Standard types beyond the recorded ones (nested messages, arrays of messages, constants).
+OTHER_STANDARD_TYPES = ('geometry_msgs/msg/PoseStamped', 'sensor_msgs/msg/Imu',
+                        'geometry_msgs/msg/PolygonStamped', 'sensor_msgs/msg/NavSatStatus')
+
+
+@pytest.mark.parametrize('msgtype', sorted(set(bags.TOPIC_TYPES.values())) + list(
+    OTHER_STANDARD_TYPES))
+def test_installed_typestore_equals_the_jazzy_store(msgtype):
+    # The recorder's store (each type parsed from its installed .msg) writes the definition and
+    # the RIHS01 hash that rosbags' generated Jazzy store gives, nested types included.
+    store, full = bags.installed_typestore([msgtype]), bags.make_typestore()
+    assert store.generate_msgdef(msgtype, ros_version=2) == full.generate_msgdef(
+        msgtype, ros_version=2)
+    assert store.hash_rihs01(msgtype) == full.hash_rihs01(msgtype)
+    for name in store.fielddefs:  # only what the type needs
+        assert store.fielddefs[name] == full.fielddefs[name]
+
+
+def test_installed_typestore_names_what_it_cannot_find():
+    with pytest.raises(bags.BagError, match=r"'no_such_pkg/msg/Foo': no interface definition "
+                                            r"Foo\.msg in \["):
+        bags.installed_typestore(['no_such_pkg/msg/Foo'])
+    with pytest.raises(bags.BagError, match="expected 'package/msg/Name'"):
+        bags.installed_typestore(['std_msgs/String'])

@@ -1,5 +1,7 @@
 """The zygote starts numba without scipy.linalg (mfi_bringup.zygote.start_numba): the BLAS check
-still says yes, and a kernel that needs BLAS still gets it (scipy.linalg imported then)."""
+still says yes, and a kernel that needs BLAS still gets it (scipy.linalg imported then); and
+without coverage unless coverage is already imported (a measurement running), coverage staying
+importable."""
 
 from __future__ import annotations
 
@@ -42,3 +44,26 @@ def test_numba_starts_without_scipy_linalg_and_blas_still_works() -> None:
     assert out['have_blas'] is True and out['check_restored'] is True
     assert out['dot_err'] < 1e-12 and out['corr_err'] < 1e-12
     assert out['scipy_after_dot'] is True  # the real BLAS use imported it
+
+
+COVERAGE_PROBE = textwrap.dedent("""
+    import json, sys
+    if sys.argv[1] == 'measuring':
+        import coverage
+    from mfi_bringup.zygote import start_numba
+    start_numba()
+    from numba.misc import coverage_support
+    out = {'numba_sees_coverage': coverage_support.coverage_available}
+    import coverage
+    out['importable_after'] = hasattr(coverage, 'Coverage')
+    print(json.dumps(out))
+""")
+
+
+@pytest.mark.parametrize(('state', 'seen'), [('idle', False), ('measuring', True)])
+def test_numba_starts_without_coverage_unless_it_is_imported(state: str, seen: bool) -> None:
+    run = subprocess.run([sys.executable, '-c', COVERAGE_PROBE, state], capture_output=True,
+                         text=True, timeout=300, check=False)
+    assert run.returncode == 0, run.stderr[-3000:]
+    out = json.loads(run.stdout.strip().splitlines()[-1])
+    assert out == {'numba_sees_coverage': seen, 'importable_after': True}

@@ -174,6 +174,16 @@ def test_in_process_recording_stamps_qos_types(ros, tmp_path):
         reader.close()
 
 
+def test_unknown_recorded_type_is_a_configuration_error(ros, tmp_path):
+    ctx, _, _ = ros
+    with pytest.raises(ParameterError, match=r"'topics': /x: type 'no_such_pkg/msg/Foo': no "
+                                             r"interface definition"):
+        RecorderNode(context=ctx, parameter_overrides=[
+            Parameter('output', value=str(tmp_path / 'bag')),
+            Parameter('topics', value=[topics.CLOCK, '/x:no_such_pkg/msg/Foo'])])
+    assert not (tmp_path / 'bag').exists()
+
+
 def test_existing_output_is_a_configuration_error(ros, tmp_path):
     ctx, _, _ = ros
     with pytest.raises(ParameterError, match=r"'output'.*exists"):

@@ -168,12 +168,11 @@ class RecorderNode(Node):
             raise ParameterError(f"parameter 'topics' lists a topic twice: {names}")
         optional_names = {self.resolve_topic_name(n) for n in optional if n}
 
-        store = bags.make_typestore()
+        store = bags.installed_typestore()  # the recorded types only (not the Jazzy store)
         ros_types = []
         for name, (_, msgtype) in zip(names, parsed, strict=True):
             try:
-                if msgtype not in store.fielddefs:
-                    raise bags.BagError(f"type '{msgtype}' is not in the typestore")
+                bags.register_installed(store, msgtype)
                 ros_types.append(_import_type(msgtype))
             except (bags.BagError, ImportError, AttributeError, ValueError) as err:
                 raise ParameterError(f"parameter 'topics': {name}: {err}") from None
@@ -328,7 +327,8 @@ class RecorderNode(Node):
         """Take every message still queued in the subscriptions (after a shutdown); count."""
         taken = 0
         for name, sub in self._subs.items():
-            offset = bags.stamp_offset(self.bag.topics[name].msgtype) if self.bag else None
+            offset = (bags.stamp_offset(self.bag.topics[name].msgtype, self.bag.typestore)
+                      if self.bag else None)
             is_clock = self.bag is not None and (
                 self.bag.topics[name].msgtype == 'rosgraph_msgs/msg/Clock'
             )

@@ -50,6 +50,8 @@ from typing import Any
 COMMON_PRELOAD = ('numpy', 'rclpy', 'rclpy.node', 'rclpy.qos', 'rclpy.executors',
                   'rclpy.experimental', 'mfi_msgs.msg', 'mfi_msgs.srv', 'mfi_common.ros.runner',
                   'mfi_common.ros.barrier', 'mfi_common.ros.conversions')
+#: Interface modules whose type support every node loads (preload_common).
+COMMON_TYPE_SUPPORT = ('mfi_msgs.msg', 'mfi_msgs.srv', 'rosgraph_msgs.msg')
 #: Linux prctl option: deliver a signal to this process when its parent dies.
 PR_SET_PDEATHSIG = 1
 #: sigset_t size of glibc [bytes] (LTTng-UST's fork hooks save the signal mask there).
@@ -144,12 +146,23 @@ def start_numba() -> None:
     load, docs/performance.md), only to pick np.correlate's and np.convolve's implementation
     when one is compiled. scipy is a dependency of the stack, so the answer is yes; the check is
     made to pass without the import, and every real BLAS use (numba.np.linalg calls
-    ensure_blas itself when it compiles one) still imports scipy.linalg where it is needed, as
-    the controller does after its fork.
+    ensure_blas itself when it compiles one) still imports scipy.linalg where it is needed.
+
+    numba also imports coverage at import when it is installed (the test tools bring it), to
+    report the lines of compiled functions to a running coverage measurement: ~70 ms. Unless
+    coverage is already imported (a measurement of this process), numba is imported with it
+    absent, and coverage stays importable afterwards.
     """
     if 'numba.np.arraymath' in sys.modules:
         return
-    from numba.np import linalg as numba_linalg
+    hide_coverage = 'coverage' not in sys.modules
+    if hide_coverage:
+        sys.modules['coverage'] = None  # an ImportError for numba.misc.coverage_support
+    try:
+        from numba.np import linalg as numba_linalg
+    finally:
+        if hide_coverage:
+            del sys.modules['coverage']
     ensure_blas = numba_linalg.ensure_blas
     numba_linalg.ensure_blas = lambda: None
     try:
@@ -173,12 +186,35 @@ def preload(module: str, warm_up: str) -> None:
             getattr(importlib.import_module(mod), func)()
     except Exception:  # the child reports it
         pass
+    fill_module_map()  # the modules just imported (numba's ~400 for the plant)
+
+
+def fill_module_map() -> None:
+    """Fill inspect's module-file map as rclpy's logger does at a node's first log line (its
+    caller lookup, inspect.getframeinfo, takes a realpath of every loaded module's file not
+    mapped yet: ~30 ms for the common preload, ~60 ms more with numba); done here, a child
+    inherits it and maps only the modules it imports itself."""
+    import inspect
+
+    inspect.getframeinfo(inspect.currentframe())
 
 
 def preload_common() -> None:
-    """Import what every node imports (COMMON_PRELOAD)."""
+    """Import what every node imports (COMMON_PRELOAD), load the type support of the interface
+    packages every node uses (COMMON_TYPE_SUPPORT: a package's first type loads its typesupport
+    libraries, ~50 ms, which rclpy otherwise does at each node's first publisher), and
+    fill_module_map."""
+    from rclpy.type_support import check_for_type_support
+
     for module in COMMON_PRELOAD:
         importlib.import_module(module)
+    for module in COMMON_TYPE_SUPPORT:
+        mod = importlib.import_module(module)
+        for name in getattr(mod, '__all__', None) or dir(mod):
+            value = getattr(mod, name)
+            if isinstance(value, type) and hasattr(value, '_TYPE_SUPPORT'):
+                check_for_type_support(value)
+    fill_module_map()
 
 
 def fork(hooks: LttngForkHooks) -> int:

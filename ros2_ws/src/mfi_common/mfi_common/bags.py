@@ -31,7 +31,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 import yaml as pyyaml
-from rosbags.interfaces import Qos
+from rosbags.interfaces import Nodetype, Qos
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -193,14 +193,16 @@ def free_bytes(path: str | Path) -> int:
 
 
 # --------------------------------------------------------------------------------------- types
-def msg_dirs() -> list[Path]:
-    """Candidate folders with our .msg files: installed share dirs first, then the source tree."""
+def msg_dirs(package: str = MSG_PACKAGE) -> list[Path]:
+    """Candidate folders with `package`'s .msg files: the installed share dirs of
+    AMENT_PREFIX_PATH first, then (our own package only) the source tree."""
     dirs = []
     for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
         if prefix:
-            dirs.append(Path(prefix) / 'share' / MSG_PACKAGE / 'msg')
-    # bags.py lives in ros2_ws/src/mfi_sim/mfi_sim/; the interface sources are next to mfi_sim.
-    dirs.append(Path(__file__).resolve().parents[2] / MSG_PACKAGE / 'msg')
+            dirs.append(Path(prefix) / 'share' / package / 'msg')
+    if package == MSG_PACKAGE:
+        # bags.py lives in ros2_ws/src/mfi_common/mfi_common/; the interface sources are there.
+        dirs.append(Path(__file__).resolve().parents[2] / MSG_PACKAGE / 'msg')
     return dirs
 
 
@@ -214,13 +216,65 @@ def find_msg_dir() -> Path:
 
 @lru_cache(maxsize=1)
 def make_typestore() -> Any:
-    """A Jazzy typestore with our custom types registered from their .msg text."""
+    """A Jazzy typestore with our custom types registered from their .msg text: for reading
+    bags, which may hold any standard type (a recorder builds :func:`installed_typestore`)."""
     store = get_typestore(Stores.ROS2_JAZZY)
     types: dict[str, Any] = {}
     for path in sorted(find_msg_dir().glob('*.msg')):
         types.update(get_types_from_msg(path.read_text(), f'{MSG_PACKAGE}/msg/{path.stem}'))
     store.register(types)
     return store
+
+
+def installed_typestore(msgtypes: Iterable[str] = ()) -> Any:
+    """A typestore of `msgtypes` and the types they nest, each parsed from its installed
+    interface definition (:func:`register_installed`): what a recorder writes (definitions and
+    RIHS01 hashes equal make_typestore's, tests/core/test_bags.py), for ~20 ms instead of the
+    Jazzy store's ~0.2 s import, paid at every recorder start (issue 12)."""
+    store = get_typestore(Stores.EMPTY)
+    for msgtype in msgtypes:
+        register_installed(store, msgtype)
+    return store
+
+
+def register_installed(store: Any, msgtype: str) -> None:
+    """Register 'pkg/msg/Type' and every type it nests in `store`, each from the first
+    `msg_dirs(pkg)` folder holding its .msg (ours: :func:`find_msg_dir`'s); BagError naming the
+    type and the folders searched if one is not found."""
+    pending = [msgtype]
+    while pending:
+        name = pending.pop()
+        if name in store.fielddefs:
+            continue
+        package, stem = _split_type(name)
+        folders = [find_msg_dir()] if package == MSG_PACKAGE else msg_dirs(package)
+        path = next((f / f'{stem}.msg' for f in folders if (f / f'{stem}.msg').is_file()), None)
+        if path is None:
+            raise BagError(f"type '{name}': no interface definition {stem}.msg in "
+                           f"{[str(f) for f in folders]}")
+        types = get_types_from_msg(path.read_text(), name)
+        store.register(types)
+        for consts_fields in types.values():
+            pending.extend(_nested_types(consts_fields[1]))
+
+
+def _split_type(msgtype: str) -> tuple[str, str]:
+    """'pkg/msg/Name' -> (pkg, Name); BagError for another shape."""
+    parts = msgtype.split('/')
+    if len(parts) != 3 or parts[1] != 'msg' or not all(parts):
+        raise BagError(f"type '{msgtype}': expected 'package/msg/Name'")
+    return parts[0], parts[2]
+
+
+def _nested_types(fields: Sequence[Any]) -> list[str]:
+    """The named types of a fielddefs field list (direct, or as array/sequence elements)."""
+    out = []
+    for _, (node, arg) in fields:
+        while node in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+            (node, arg), _ = arg
+        if node == Nodetype.NAME:
+            out.append(arg)
+    return out
 
 
 def stamp_offset(msgtype: str, typestore: Any = None) -> int | None:

@@ -1,7 +1,8 @@
 """Discrete LQR attitude control on the identified wingbeat model (paper Sec. VII, Eq. 13).
 
-Design: the discrete LQR of (A, B, Q, R) (:func:`design_lqr`: the DARE, as ``control.dlqr`` solves
-it) with the paper's weights Q = diag(10, 20, 20, 1, 1, 1) and R = diag(1, 2, 5) as defaults.
+Design: the discrete LQR of (A, B, Q, R) (:func:`design_lqr`: the DARE's stabilizing solution,
+the one ``control.dlqr`` finds, by mfi_control.dare) with the paper's weights
+Q = diag(10, 20, 20, 1, 1, 1) and R = diag(1, 2, 5) as defaults.
 Control law (output feedback, one update per wingbeat):
 
     e = y - y_ref, with the yaw error wrapped to (-pi, pi]
@@ -56,6 +57,7 @@ from mfi_common.command import INPUT_LIMIT, saturate
 from mfi_common.rotation import wrap_angle
 from mfi_common.timing import WINGBEAT_FREQUENCY_HZ
 
+from .dare import solve_dare
 from .errors import ControlConfigError, ControllerInputError, GainError, SetpointError, ShapeError
 from .model_file import INPUT_NAMES, N_INPUTS, N_STATES, STATE_NAMES, IdentifiedModel
 
@@ -186,10 +188,11 @@ def design_lqr(
     *,
     cross: np.ndarray | None = None,
 ) -> LqrDesign:
-    """Discrete LQR minimising sum x'Qx + u'Ru (Eq. 13): S from the discrete algebraic Riccati
-    equation (scipy.linalg.solve_discrete_are, as ``control.dlqr`` solves it without slycot),
-    K = (R + B'SB)^-1 B'SA. Not through python-control itself: importing it takes ~3 s
-    (scipy.signal, matplotlib), at every controller node start (issue 12).
+    """Discrete LQR minimising sum x'Qx + u'Ru (Eq. 13): S the stabilizing solution of the
+    discrete algebraic Riccati equation (:func:`mfi_control.dare.solve_dare`, the solution
+    ``control.dlqr`` finds by scipy.linalg.solve_discrete_are, to rounding), K = (R + B'SB)^-1
+    B'SA. Neither python-control (~3 s to import: scipy.signal, matplotlib) nor scipy.linalg
+    (~0.3 s) is imported: this runs at every controller node's start (issue 12).
 
     Parameters
     ----------
@@ -209,8 +212,6 @@ def design_lqr(
     GainError
         Non-finite or indefinite weights, no stabilising solution, non-finite gains.
     """
-    from scipy.linalg import solve_discrete_are
-
     A, B = _check_model(A, B)
     n, m = B.shape
     Qm = _weight(Q, DEFAULT_Q_DIAG if n == N_STATES else np.ones(n), n, 'Q')
@@ -221,13 +222,13 @@ def design_lqr(
         raise GainError('R: must be positive definite')
     try:
         if cross is None:
-            S = solve_discrete_are(A, B, Qm, Rm)
+            S = solve_dare(A, B, Qm, Rm)
             K = np.linalg.solve(Rm + B.T @ S @ B, B.T @ S @ A)
         else:
             Sx = np.asarray(cross, dtype=float)
             if Sx.shape != (n, m) or not np.all(np.isfinite(Sx)):
                 raise GainError(f'cross: expected finite ({n}, {m}), found {Sx.shape}')
-            S = solve_discrete_are(A, B, Qm, Rm, s=Sx)
+            S = solve_dare(A, B, Qm, Rm, s=Sx)
             K = np.linalg.solve(Rm + B.T @ S @ B, B.T @ S @ A + Sx.T)
     except (ValueError, np.linalg.LinAlgError) as exc:
         raise GainError(f'dlqr failed: {exc}') from exc

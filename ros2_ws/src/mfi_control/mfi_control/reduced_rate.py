@@ -16,11 +16,12 @@ Cost. The paper's cost (Eq. 13) sums x'Qx + u'Ru over every wingbeat. Over one p
     Q_N = sum_{i<N} A^i' Q A^i,   S_N = sum_{i<N} A^i' Q G_i,   R_N = N R + sum_{i<N} G_i' Q G_i,
 
 exactly (no approximation: the inter-sample states are those of the per-wingbeat model). The LQR
-of (A_N, B_N, Q_N, R_N, S_N) (DARE with the cross term, ``solve_discrete_are(..., s=S_N)``,
-K_N = (R_N + B_N'P B_N)^-1 (B_N'P A_N + S_N')) therefore minimises the paper's per-wingbeat cost
-over all inputs held N wingbeats: it is the sampled-data equivalent, not a redesign with new
-weights. For N = 1: Q_1 = Q, S_1 = 0, R_1 = R, the paper's design (the controller uses
-:func:`mfi_control.lqr.design_lqr` itself there, so N = 1 is today's gain bit for bit).
+of (A_N, B_N, Q_N, R_N, S_N) (DARE with the cross term, ``mfi_control.dare.solve_dare(...,
+s=S_N)``, K_N = (R_N + B_N'P B_N)^-1 (B_N'P A_N + S_N')) therefore minimises the paper's
+per-wingbeat cost over all inputs held N wingbeats: it is the sampled-data equivalent, not a
+redesign with new weights. For N = 1: Q_1 = Q, S_1 = 0, R_1 = R, the paper's design (the
+controller uses :func:`mfi_control.lqr.design_lqr` itself there, so N = 1 is today's gain bit for
+bit).
 
 Readings of a period. The law needs x at the boundary, the reading of the period's last wingbeat
 (k + N - 1 in the lifted model's time). Two estimates (:data:`PERIOD_ESTIMATES`):
