@@ -131,13 +131,14 @@ def _forked_names(config: dict) -> list[str]:
     return _forked(_commands(config, Path('params.yaml'), Path('bag')), config)
 
 
-def test_the_zygote_forks_the_local_nodes_kernels_last() -> None:
+def test_the_zygote_forks_the_local_nodes_kernels_last_the_time_owner_last_of_all() -> None:
     """run.spawn: zygote (the default) forks every node process, recorder included, those with
-    a warm-up (the plant's kernel, the ocelli spline) last; exec forks none."""
+    a warm-up (the plant's kernel, the ocelli spline) last, and the plant, whose hold waits for
+    all the others, after them; exec forks none."""
     config = load_config(ROOT / 'scenarios' / 'yaw_90.yaml')
     names = _forked_names(config)
     assert sorted(names) == sorted([*config['nodes'], 'recorder'])
-    assert names[-2:] == ['plant', 'ocelli']
+    assert names[-2:] == ['ocelli', 'plant']
     config['run']['spawn'] = 'exec'
     assert _forked_names(config) == []
 

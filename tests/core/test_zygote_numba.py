@@ -67,3 +67,34 @@ def test_numba_starts_without_coverage_unless_it_is_imported(state: str, seen: b
     assert run.returncode == 0, run.stderr[-3000:]
     out = json.loads(run.stdout.strip().splitlines()[-1])
     assert out == {'numba_sees_coverage': seen, 'importable_after': True}
+
+
+MODULE_MAP_PROBE = textwrap.dedent("""
+    import inspect, json, os, sys
+    from mfi_bringup import zygote
+    import numpy, json.decoder, email.message  # modules loaded before the fill
+    if sys.argv[1] == 'filled':
+        zygote.fill_module_map()
+    import decimal  # one loaded after it (a child's own import)
+    calls = []
+    realpath = os.path.realpath
+    os.path.realpath = lambda p, *a, **k: calls.append(p) or realpath(p, *a, **k)
+    inspect.getmodule(compile('', '<a caller file never mapped>', 'exec'))  # rclpy's lookup
+    os.path.realpath = realpath
+    print(json.dumps({'resolved': len(calls), 'modules': len(sys.modules),
+                      'decimal': any('decimal' in c for c in calls)}))
+""")
+
+
+def test_fill_module_map_leaves_a_child_only_its_own_modules_to_map() -> None:
+    # inspect.getmodule, as rclpy's logger calls it at a node's first line, takes a realpath of
+    # every module not mapped yet: after the zygote's fill only of those imported since.
+    out = {}
+    for state in ('empty', 'filled'):
+        run = subprocess.run([sys.executable, '-c', MODULE_MAP_PROBE, state],
+                             capture_output=True, text=True, timeout=300, check=False)
+        assert run.returncode == 0, run.stderr[-3000:]
+        out[state] = json.loads(run.stdout.strip().splitlines()[-1])
+    assert out['empty']['resolved'] > 100  # numpy's modules and the rest
+    assert out['filled']['decimal'] and out['empty']['decimal']
+    assert out['filled']['resolved'] <= 2 * 4  # decimal and its few new modules (2 paths each)

@@ -41,7 +41,7 @@ FORK_SAFETY = textwrap.dedent('''
     ocelli_node.warm_up()
     import rclpy
     from numba.np.ufunc import parallel
-    from std_msgs.msg import String
+    from mfi_msgs.msg import Heartbeat  # its type support loaded by preload_common
     from mfi_common import command
     from mfi_sim.plant import Plant
     from mfi_sim.params import PlantConfig
@@ -55,6 +55,7 @@ FORK_SAFETY = textwrap.dedent('''
     assert not parallel._is_initialized, 'numba threading layer started'
     hooks = zygote.LttngForkHooks()
     assert hooks.active, 'LTTng-UST fork hooks not found (the middleware links LTTng-UST)'
+    assert Heartbeat._TYPE_SUPPORT is not None, 'type support not preloaded'
     expected, a = step(), np.random.default_rng(1).standard_normal((400, 400))
     product = a @ a.T  # OpenBLAS threads in use before the fork
     pid = zygote.fork(hooks)
@@ -64,13 +65,13 @@ FORK_SAFETY = textwrap.dedent('''
         rclpy.init()
         node = rclpy.create_node('forked_child')
         got = []
-        sub = node.create_subscription(String, 'spawn_probe', got.append, 10)
-        pub = node.create_publisher(String, 'spawn_probe', 10)
+        sub = node.create_subscription(Heartbeat, 'spawn_probe', got.append, 10)
+        pub = node.create_publisher(Heartbeat, 'spawn_probe', 10)
         deadline = node.get_clock().now().nanoseconds + 20 * 10**9
         while not got and node.get_clock().now().nanoseconds < deadline:
-            pub.publish(String(data='hello'))
+            pub.publish(Heartbeat(node_name='hello'))
             rclpy.spin_once(node, timeout_sec=0.1)
-        ok &= bool(got) and got[0].data == 'hello'
+        ok &= bool(got) and got[0].node_name == 'hello'
         node.destroy_subscription(sub)
         node.destroy_node()
         rclpy.shutdown()
@@ -84,7 +85,8 @@ FORK_SAFETY = textwrap.dedent('''
 def test_the_zygote_forks_safely() -> None:
     """After the zygote's preloads and warm-ups: no rclpy context, no Python thread and no numba
     threading layer; in a child forked as it forks: OpenBLAS and the preloaded numba kernel give
-    the zygote's results bit for bit, and rclpy.init, a publisher and a subscription work."""
+    the zygote's results bit for bit, and rclpy.init, a publisher and a subscription of a type
+    whose type support the zygote loaded work."""
     proc = subprocess.run([sys.executable, '-c', FORK_SAFETY], env=isolated_env(),
                           capture_output=True, text=True, timeout=SCRIPT_TIMEOUT_S)
     assert proc.returncode == 0, proc.stdout + proc.stderr

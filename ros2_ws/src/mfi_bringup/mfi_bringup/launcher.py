@@ -306,17 +306,20 @@ def _wrap_host(proc: Process, config: dict[str, Any]) -> list[str]:
 def _forked(planned: dict[str, Process], config: dict[str, Any]) -> list[str]:
     """The processes the zygote forks (run.spawn: zygote): every node process on this machine's
     own network (one in a network namespace is exec'd there, as the composed process is), those
-    without a warm-up first. The zygote is the start-up's critical path: it imports a node's
-    own module only for a warm-up (numba's, shared by the plant and the ocelli); the others
-    import theirs after the fork, building and starting their discovery on the other core while
-    the zygote loads the kernels (docs/performance.md)."""
+    without a warm-up first, and the node that owns time last. The zygote is the start-up's
+    critical path: it imports a node's own module only for a warm-up (numba's, shared by the
+    plant and the ocelli); the others import theirs after the fork, building and starting their
+    discovery on the other core while the zygote loads the kernels. The time owner (the plant)
+    holds the run until every other node is ready, so they are built first: the ocelli while
+    the zygote loads the plant's kernel, not after (docs/performance.md)."""
     if (config.get('run') or {}).get('spawn', DEFAULT_SPAWN) != 'zygote':
         return []
     names = [n for n, p in planned.items() if p.spec is not None and _netns(p, config) is None]
     if ZYGOTE in names:
         raise LaunchError(f'nodes.{ZYGOTE}: the name of the launcher\'s zygote (run.spawn: '
                           'zygote); rename the node, or set run.spawn: exec')
-    return sorted(names, key=lambda n: bool(planned[n].spec.warm_up))
+    owner = time_owner_name(node_specs(config))
+    return sorted(names, key=lambda n: (bool(planned[n].spec.warm_up), n == owner))
 
 
 def _time_owner(config: dict[str, Any], procs: dict[str, subprocess.Popen]) -> str | None:

@@ -193,10 +193,11 @@ def fill_module_map() -> None:
     """Fill inspect's module-file map as rclpy's logger does at a node's first log line (its
     caller lookup, inspect.getframeinfo, takes a realpath of every loaded module's file not
     mapped yet: ~30 ms for the common preload, ~60 ms more with numba); done here, a child
-    inherits it and maps only the modules it imports itself."""
+    inherits it and maps only the modules it imports itself. (The lookup of a file already
+    mapped returns before it maps new modules: a code object of a file never mapped makes it.)"""
     import inspect
 
-    inspect.getframeinfo(inspect.currentframe())
+    inspect.getmodule(compile('', '<zygote: fill the module map>', 'exec'))
 
 
 def preload_common() -> None:
