@@ -253,3 +253,9 @@ def test_installed_typestore_names_what_it_cannot_find():
         bags.installed_typestore(['no_such_pkg/msg/Foo'])
     with pytest.raises(bags.BagError, match="expected 'package/msg/Name'"):
         bags.installed_typestore(['std_msgs/String'])
+
+
+def test_every_storage_has_its_file_suffix():
+    from mfi_common import bag_format
+
+    assert set(bags.STORAGES) == set(bag_format.STORAGE_SUFFIX) == {'mcap', 'sqlite3'}

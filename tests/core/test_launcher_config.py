@@ -166,3 +166,19 @@ def test_a_node_named_like_the_zygote_is_refused() -> None:
     config['nodes']['zygote'] = config['nodes'].pop('compass')
     with pytest.raises(LaunchError, match=r'nodes\.zygote: the name of the launcher'):
         _forked_names(config)
+
+
+def test_checking_a_scenario_loads_no_bag_library() -> None:
+    """The launcher checks a whole scenario, recorder parameters included, before it starts
+    anything, and that check is on the wall time a user waits: it imports no rosbags (~0.1 s)."""
+    import subprocess
+    import sys
+
+    code = ('import sys\n'
+            'from mfi_bringup.launcher import load_config, node_parameters\n'
+            f'node_parameters(load_config({str(ROOT / "scenarios" / "yaw_90.yaml")!r}), '
+            '"/nonexistent/bag")\n'
+            'print(sorted(m for m in sys.modules if m.split(".")[0] == "rosbags"))\n')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == '[]'

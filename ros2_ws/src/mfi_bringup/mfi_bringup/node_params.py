@@ -3,13 +3,13 @@ and the launcher checks a scenario against (mfi_common.param_spec)."""
 
 from __future__ import annotations
 
-from mfi_common import bags, cpu_weight, topics
+from mfi_common import bag_format, cpu_weight, topics
 from mfi_common.param_spec import ParamSpec
 
 # ----------------------------------------------------------------------------------- recorder
 #: Default recording: every topic of the graph but the start-up barrier (its latched heartbeats
 #: are start-up chatter, not run data).
-DEFAULT_TOPICS = [name for name in bags.TOPIC_TYPES if name != topics.READY]
+DEFAULT_TOPICS = [name for name in topics.TOPIC_TYPES if name != topics.READY]
 #: Topics a run may lack: recorded when present, not waited for (the attitude setpoint, and the
 #: 6-DOF topics, which an attitude-only graph has no publisher of: waiting for them would hold the
 #: start-up barrier until its timeout). When they do exist no sample is lost all the same: their
@@ -35,7 +35,8 @@ FREE_SPACE_MARGIN_BYTES = 512 * 2**20
 
 RECORDER_PARAMS = (
     ParamSpec('output', '', 'Bag directory to create (must not exist).'),
-    ParamSpec('storage', 'mcap', 'rosbag2 storage plugin.', choices=tuple(bags.STORAGES)),
+    ParamSpec('storage', 'mcap', 'rosbag2 storage plugin.',
+              choices=tuple(bag_format.STORAGE_SUFFIX)),
     ParamSpec('topics', list(DEFAULT_TOPICS),
               "Topics to record: 'name' (topics.py) or 'name:pkg/msg/Type'."),
     ParamSpec('optional_topics', list(DEFAULT_OPTIONAL),

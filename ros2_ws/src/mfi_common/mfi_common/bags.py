@@ -38,21 +38,18 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from ruamel.yaml import YAML
 
 from mfi_common import bag_storage, topics
+from mfi_common.bag_format import BAG_VERSION, STORAGE_SUFFIX
 from mfi_common.bag_storage import FastWriter
 from mfi_common.errors import MfiCommonError
 from mfi_common.timing import NS_PER_S
 
 #: Our interface package; its .msg files are registered in the typestore.
 MSG_PACKAGE = 'mfi_msgs'
-#: rosbag2 metadata version written (Jazzy's, the latest rosbags writes).
-BAG_VERSION = 9
-#: Storage plugins by their rosbag2 storage id.
+#: Storage plugins by their rosbag2 storage id (the ids and suffixes: mfi_common.bag_format).
 STORAGES: Mapping[str, StoragePlugin] = {
     'mcap': StoragePlugin.MCAP,
     'sqlite3': StoragePlugin.SQLITE3,
 }
-#: File suffix of each storage, as rosbag2 names them.
-STORAGE_SUFFIX: Mapping[str, str] = {'mcap': '.mcap', 'sqlite3': '.db3'}
 #: CDR encapsulation header length [bytes]: 2 bytes representation id + 2 bytes options.
 CDR_HEADER_BYTES = 4
 #: Bytes a message record adds to its payload in a segment file: the MCAP record's opcode and
