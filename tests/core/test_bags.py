@@ -243,11 +243,17 @@ def test_installed_typestore_equals_the_jazzy_store(msgtype):
     assert store.generate_msgdef(msgtype, ros_version=2) == full.generate_msgdef(
         msgtype, ros_version=2)
     assert store.hash_rihs01(msgtype) == full.hash_rihs01(msgtype)
-    for name in store.fielddefs:  # only what the type needs
+    for name in store.fielddefs:  # each nested definition as the Jazzy store has it
         assert store.fielddefs[name] == full.fielddefs[name]
 
 
-def test_installed_typestore_names_what_it_cannot_find():
+def test_installed_typestore_names_what_it_cannot_find_or_parse(tmp_path, monkeypatch):
+    bad = tmp_path / 'share' / 'bad_msgs' / 'msg'
+    bad.mkdir(parents=True)
+    (bad / 'Broken.msg').write_text('float64[ x\n')
+    monkeypatch.setenv('AMENT_PREFIX_PATH', str(tmp_path))
+    with pytest.raises(bags.BagError, match=r"'bad_msgs/msg/Broken': .*Broken\.msg: "):
+        bags.installed_typestore(['bad_msgs/msg/Broken'])
     with pytest.raises(bags.BagError, match=r"'no_such_pkg/msg/Foo': no interface definition "
                                             r"Foo\.msg in \["):
         bags.installed_typestore(['no_such_pkg/msg/Foo'])

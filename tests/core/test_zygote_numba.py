@@ -6,6 +6,7 @@ importable."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import textwrap
@@ -62,8 +63,9 @@ COVERAGE_PROBE = textwrap.dedent("""
 
 @pytest.mark.parametrize(('state', 'seen'), [('idle', False), ('measuring', True)])
 def test_numba_starts_without_coverage_unless_it_is_imported(state: str, seen: bool) -> None:
+    env = {k: v for k, v in os.environ.items() if k != 'COVERAGE_PROCESS_START'}  # 'idle'
     run = subprocess.run([sys.executable, '-c', COVERAGE_PROBE, state], capture_output=True,
-                         text=True, timeout=300, check=False)
+                         text=True, timeout=300, check=False, env=env)
     assert run.returncode == 0, run.stderr[-3000:]
     out = json.loads(run.stdout.strip().splitlines()[-1])
     assert out == {'numba_sees_coverage': seen, 'importable_after': True}

@@ -319,7 +319,7 @@ def _forked(planned: dict[str, Process], config: dict[str, Any]) -> list[str]:
         raise LaunchError(f'nodes.{ZYGOTE}: the name of the launcher\'s zygote (run.spawn: '
                           'zygote); rename the node, or set run.spawn: exec')
     owner = time_owner_name(node_specs(config))
-    return sorted(names, key=lambda n: (bool(planned[n].spec.warm_up), n == owner))
+    return sorted(names, key=lambda n: (n == owner, bool(planned[n].spec.warm_up)))
 
 
 def _time_owner(config: dict[str, Any], procs: dict[str, subprocess.Popen]) -> str | None:

@@ -184,9 +184,9 @@ def preload(module: str, warm_up: str) -> None:
         if warm_up:
             mod, _, func = warm_up.partition(':')
             getattr(importlib.import_module(mod), func)()
+        fill_module_map()  # the modules just imported (numba's ~400 for the plant)
     except Exception:  # the child reports it
         pass
-    fill_module_map()  # the modules just imported (numba's ~400 for the plant)
 
 
 def fill_module_map() -> None:

@@ -34,7 +34,7 @@ import yaml as pyyaml
 from rosbags.interfaces import Nodetype, Qos
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.metadata import dump_qos_v9
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typestore
 from ruamel.yaml import YAML
 
 from mfi_common import bag_storage, topics
@@ -198,7 +198,7 @@ def msg_dirs(package: str = MSG_PACKAGE) -> list[Path]:
         if prefix:
             dirs.append(Path(prefix) / 'share' / package / 'msg')
     if package == MSG_PACKAGE:
-        # bags.py lives in ros2_ws/src/mfi_common/mfi_common/; the interface sources are there.
+        # this file: ros2_ws/src/mfi_common/mfi_common/bags.py; ours: ros2_ws/src/mfi_msgs/msg
         dirs.append(Path(__file__).resolve().parents[2] / MSG_PACKAGE / 'msg')
     return dirs
 
@@ -237,7 +237,7 @@ def installed_typestore(msgtypes: Iterable[str] = ()) -> Any:
 def register_installed(store: Any, msgtype: str) -> None:
     """Register 'pkg/msg/Type' and every type it nests in `store`, each from the first
     `msg_dirs(pkg)` folder holding its .msg (ours: :func:`find_msg_dir`'s); BagError naming the
-    type and the folders searched if one is not found."""
+    type and the folders searched if one is not found, or the file if it does not parse."""
     pending = [msgtype]
     while pending:
         name = pending.pop()
@@ -249,8 +249,11 @@ def register_installed(store: Any, msgtype: str) -> None:
         if path is None:
             raise BagError(f"type '{name}': no interface definition {stem}.msg in "
                            f"{[str(f) for f in folders]}")
-        types = get_types_from_msg(path.read_text(), name)
-        store.register(types)
+        try:
+            types = get_types_from_msg(path.read_text(), name)
+            store.register(types)
+        except (OSError, TypesysError) as err:  # unreadable, unparsable, a clashing definition
+            raise BagError(f"type '{name}': {path}: {err}") from None
         for consts_fields in types.values():
             pending.extend(_nested_types(consts_fields[1]))
 

@@ -191,8 +191,9 @@ def design_lqr(
     """Discrete LQR minimising sum x'Qx + u'Ru (Eq. 13): S the stabilizing solution of the
     discrete algebraic Riccati equation (:func:`mfi_control.dare.solve_dare`, the solution
     ``control.dlqr`` finds by scipy.linalg.solve_discrete_are, to rounding), K = (R + B'SB)^-1
-    B'SA. Neither python-control (~3 s to import: scipy.signal, matplotlib) nor scipy.linalg
-    (~0.3 s) is imported: this runs at every controller node's start (issue 12).
+    B'SA. Neither python-control (~3 s to import: scipy.signal, matplotlib) nor, unless the
+    doubling cannot solve the model, scipy.linalg (~0.3 s) is imported: this runs at every
+    controller node's start (issue 12).
 
     Parameters
     ----------
