@@ -5,11 +5,9 @@ a detectable model imports no scipy."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
+from fresh_interpreter import packages_loaded
 from scipy.linalg import solve_discrete_are
 
 from mfi_control.dare import doubling, solve_dare
@@ -101,11 +99,7 @@ def test_an_unweighted_unstable_mode_gets_scipys_answer() -> None:
 
 
 def test_lqr_design_imports_no_scipy() -> None:
-    code = ('import sys\n'
+    code = ('import numpy as np\n'
             'from mfi_control.lqr import design_lqr\n'
-            'import numpy as np\n'
-            'design_lqr(np.eye(6) * 0.99, np.vstack((np.zeros((3, 3)), np.eye(3))))\n'
-            'print(sorted(m for m in sys.modules if m.split(".")[0] == "scipy"))\n')
-    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                         check=True).stdout.strip()
-    assert out == '[]'
+            'design_lqr(np.eye(6) * 0.99, np.vstack((np.zeros((3, 3)), np.eye(3))))')
+    assert packages_loaded(code, 'scipy') == []

@@ -171,14 +171,9 @@ def test_a_node_named_like_the_zygote_is_refused() -> None:
 def test_checking_a_scenario_loads_no_bag_library() -> None:
     """The launcher checks a whole scenario, recorder parameters included, before it starts
     anything, and that check is on the wall time a user waits: it imports no rosbags (~0.1 s)."""
-    import subprocess
-    import sys
+    from fresh_interpreter import packages_loaded
 
-    code = ('import sys\n'
-            'from mfi_bringup.launcher import load_config, node_parameters\n'
+    code = ('from mfi_bringup.launcher import load_config, node_parameters\n'
             f'node_parameters(load_config({str(ROOT / "scenarios" / "yaw_90.yaml")!r}), '
-            '"/nonexistent/bag")\n'
-            'print(sorted(m for m in sys.modules if m.split(".")[0] == "rosbags"))\n')
-    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                         check=True).stdout.strip()
-    assert out == '[]'
+            '"/nonexistent/bag")')
+    assert packages_loaded(code, 'rosbags') == []

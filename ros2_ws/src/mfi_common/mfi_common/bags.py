@@ -216,10 +216,8 @@ def make_typestore() -> Any:
     """A Jazzy typestore with our custom types registered from their .msg text: for reading
     bags, which may hold any standard type (a recorder builds :func:`installed_typestore`)."""
     store = get_typestore(Stores.ROS2_JAZZY)
-    types: dict[str, Any] = {}
     for path in sorted(find_msg_dir().glob('*.msg')):
-        types.update(get_types_from_msg(path.read_text(), f'{MSG_PACKAGE}/msg/{path.stem}'))
-    store.register(types)
+        register_installed(store, f'{MSG_PACKAGE}/msg/{path.stem}')
     return store
 
 
